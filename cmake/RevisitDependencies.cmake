@@ -1,0 +1,33 @@
+# Eigen (header-only) and libccd. Cross builds cannot use the host's packages, so Eigen is
+# taken as plain headers and libccd is built from Debian's source package.
+find_path(REVISIT_EIGEN_INCLUDE_DIR Eigen/Core
+  PATHS /usr/include/eigen3 PATH_SUFFIXES eigen3 NO_CMAKE_FIND_ROOT_PATH REQUIRED)
+add_library(revisit_eigen INTERFACE)
+add_library(revisit::eigen ALIAS revisit_eigen)
+target_include_directories(revisit_eigen SYSTEM INTERFACE ${REVISIT_EIGEN_INCLUDE_DIR})
+target_compile_definitions(revisit_eigen INTERFACE EIGEN_NO_MALLOC EIGEN_DONT_VECTORIZE
+  EIGEN_DONT_ALIGN_STATICALLY EIGEN_MAX_STATIC_ALIGN_BYTES=0 EIGEN_NO_IO)
+
+if(REVISIT_LIBCCD_FROM_SOURCE)
+  if(NOT EXISTS ${REVISIT_LIBCCD_SOURCE_DIR}/src/ccd.c)
+    message(FATAL_ERROR "libccd source not found in ${REVISIT_LIBCCD_SOURCE_DIR}: run tools/install-deps")
+  endif()
+  set(_ccd ${REVISIT_LIBCCD_SOURCE_DIR}/src)
+  set(_ccd_gen ${CMAKE_BINARY_DIR}/libccd-single/include)
+  file(MAKE_DIRECTORY ${_ccd_gen}/ccd)
+  file(WRITE ${_ccd_gen}/ccd/config.h "#ifndef __CCD_CONFIG_H__\n#define __CCD_CONFIG_H__\n#define CCD_SINGLE\n#endif\n")
+  file(WRITE ${_ccd_gen}/ccd/ccd_export.h "#ifndef CCD_EXPORT_H\n#define CCD_EXPORT_H\n#define CCD_EXPORT\n#endif\n")
+  add_library(revisit_ccd STATIC
+    ${_ccd}/ccd.c ${_ccd}/mpr.c ${_ccd}/polytope.c ${_ccd}/support.c ${_ccd}/vec3.c)
+  target_include_directories(revisit_ccd SYSTEM PUBLIC ${_ccd_gen} ${_ccd})
+  target_compile_options(revisit_ccd PRIVATE -w -O2)
+  target_compile_definitions(revisit_ccd PUBLIC CCD_STATIC_DEFINE)
+  target_link_libraries(revisit_ccd PUBLIC m)
+else()
+  find_path(REVISIT_CCD_INCLUDE_DIR ccd/ccd.h REQUIRED)
+  find_library(REVISIT_CCD_LIBRARY ccd REQUIRED)
+  add_library(revisit_ccd INTERFACE)
+  target_include_directories(revisit_ccd SYSTEM INTERFACE ${REVISIT_CCD_INCLUDE_DIR})
+  target_link_libraries(revisit_ccd INTERFACE ${REVISIT_CCD_LIBRARY})
+endif()
+add_library(revisit::ccd ALIAS revisit_ccd)

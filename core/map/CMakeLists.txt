@@ -1,0 +1,1 @@
+# Sources of core/map: target_sources(revisit_core PRIVATE ...) here.

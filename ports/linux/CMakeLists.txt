@@ -1,0 +1,1 @@
+# Host port. Sub-targets are added by their own lists.
