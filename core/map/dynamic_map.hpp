@@ -1,0 +1,242 @@
+#pragma once
+#include <Eigen/Core>
+#include <cstddef>
+#include <cstdint>
+
+#include "core/common/memory_arena.hpp"
+#include "core/common/status.hpp"
+#include "core/map/map_types.hpp"
+#include "core/map/occupancy_params.hpp"
+#include "core/map/voxel.hpp"
+
+namespace revisit::map {
+
+constexpr std::int32_t kBlockDim = 8;        // voxels per block edge
+constexpr std::uint32_t kBlockVoxels = 512;  // 8 x 8 x 8
+// Voxel (x, y, z) of a block is at index (x & 7) + 8 * (y & 7) + 64 * (z & 7).
+constexpr std::uint32_t local_index(const VoxelKey& k) {
+  return static_cast<std::uint32_t>((k.x & 7) | ((k.y & 7) << 3) | ((k.z & 7) << 6));
+}
+// Block coordinates of a voxel (floor division by 8), and the first voxel of a block.
+constexpr VoxelKey block_of(const VoxelKey& k) { return {k.x >> 3, k.y >> 3, k.z >> 3}; }
+constexpr VoxelKey block_origin(const VoxelKey& b) { return {b.x * 8, b.y * 8, b.z * 8}; }
+
+// Capacities and model of one map; fixed for the map's lifetime.
+struct MapConfig {
+  float resolution_m = 0.1f;
+  OccupancyParams params = OccupancyParams::default_preset();
+  std::uint32_t block_capacity = 4096;  // blocks of 512 voxels (4 KiB each) in the pool
+  // Slots of the block index (open addressing); rounded up to a power of two.
+  // 0 = 2 x block_capacity. Must be >= block_capacity.
+  std::uint32_t hash_capacity = 0;
+  // Longest probe sequence of the index; an insert that finds no free slot within it is
+  // treated as a full pool (kCapacity). Bounds every lookup.
+  std::uint32_t max_probe = 64;
+  // Blocks one insert_scan may touch before its pending updates are applied early
+  // (a "flush", counted in MapStats; only then can a voxel get two updates in one scan).
+  // 0 = block_capacity. Costs 136 bytes per block.
+  std::uint32_t scan_block_capacity = 0;
+  // Direct-mapped cache of block lookups: 2^(3 * block_cache_bits) entries of 12 bytes.
+  // 0 disables it (every block change then probes the index).
+  std::uint32_t block_cache_bits = 4;
+};
+
+// Counters of a map. "Rejected" points are skipped entirely (no voxel touched).
+struct MapStats {
+  std::uint32_t blocks_used = 0;
+  std::uint32_t block_capacity = 0;
+  std::uint64_t known_voxels = 0;
+  // Memory the map occupies of its buffer: used blocks (voxels + per-block bookkeeping) plus
+  // the fixed index, scan scratch, session list and cache. bytes_reserved = required_bytes().
+  std::size_t bytes_in_use = 0;
+  std::size_t bytes_reserved = 0;
+  std::uint64_t dropped_updates = 0;      // voxel updates lost because the pool or index was full
+  std::uint64_t rejected_non_finite = 0;  // NaN/inf point, or every point of a non-finite origin
+  std::uint64_t rejected_out_of_extent = 0;  // an endpoint or the origin beyond |key| < 2^20
+  std::uint64_t rejected_zero_length = 0;    // point == origin
+  std::uint64_t points_inserted = 0;         // points that updated the map
+  std::uint64_t scans_inserted = 0;          // insert_scan calls that returned kOk or kCapacity
+  std::uint64_t scan_flushes = 0;            // see MapConfig::scan_block_capacity
+  std::uint32_t sessions_completed = 0;
+};
+
+// Everything known about one voxel, decoded.
+struct VoxelInfo {
+  VoxelState state = VoxelState::kUnknown;
+  float probability = 0.5f;                  // clamped occupancy probability; 0.5 when unknown
+  float p_fo = 0.5f;                         // P(free -> occupied between sessions)
+  float p_of = 0.5f;                         // P(occupied -> free between sessions)
+  std::uint32_t last_seen_session = 0;       // 0 = never observed inside a session
+  bool observed_in_current_session = false;  // only while a session is open
+  Voxel raw = kUnknownVoxel;                 // counters: n_free(raw), n_fo(raw), ...
+};
+
+// Result of DynamicMap::first_blocking().
+struct SegmentHit {
+  bool found = false;                       // a blocking voxel lies on the segment
+  VoxelKey key;                             // that voxel
+  VoxelState state = VoxelState::kUnknown;  // its state (occupied, or unknown if those block)
+  float distance_m = 0.0f;                  // from the segment start to where it enters the voxel
+};
+
+// The dynamic occupancy map: hashed 8x8x8 blocks in a fixed pool, occupancy log-odds and the
+// per-voxel Markov transition counters learned between sessions.
+//
+// Contract:
+// - init() takes every byte it will ever use from the caller; after it nothing allocates and every
+//   call is bounded by its inputs and the capacities.
+// - insert_scan() follows OctoMap's insertPointCloud(discretize=false): the free set of a scan is
+//   every voxel the exact ray origin->point crosses except the end voxel, the occupied set the end
+//   voxels of points within range; occupied wins, each voxel gets one update per scan. A point
+//   beyond max range is cut at max range along its ray: free up to (not incl.) the cut voxel, no
+//   hit.
+// - Outside a session insert_scan() changes occupancy only (no stamps, no counters), e.g. for
+//   building a map from a log. Inside one, every observed voxel is stamped with the session and its
+//   state at session start is remembered; end_session() then updates the counters of exactly the
+//   voxels observed in the session, with work bounded by the blocks touched in it.
+// - Bad input never corrupts the map: rejected points are counted, a full pool gives kCapacity
+//   and counted dropped updates, and everything already in the map stays valid and queryable.
+class DynamicMap final : public OccupancyQuery {
+ public:
+  DynamicMap() = default;
+  DynamicMap(const DynamicMap&) = delete;
+  DynamicMap& operator=(const DynamicMap&) = delete;
+
+  // Bytes (including alignment slack) that init() needs for this config; 0 if it is invalid.
+  static std::size_t required_bytes(const MapConfig& config);
+  // kInvalidArgument for bad params/resolution/capacities, kCapacity if the buffer is too small.
+  Status init(const MapConfig& config, void* memory, std::size_t bytes);
+  Status init(const MapConfig& config, MemoryArena& arena);
+  bool initialised() const { return voxels_ != nullptr; }
+  const MapConfig& config() const { return config_; }
+  const FixedLogOdds& fixed_log_odds() const { return fixed_; }
+
+  // Integrates one scan (points in the world frame, origin = sensor position).
+  // max_range_m > 0 (infinity = unlimited). kOk; kCapacity if some updates were dropped (pool or
+  // index full; counted); kInvalidArgument for a bad max range or null points with count > 0;
+  // kNotInitialised. Rejected points (counted by reason) do not make the call fail.
+  Status insert_scan(const Eigen::Vector3f& origin, const Eigen::Vector3f* points,
+                     std::size_t count, float max_range_m);
+  // Same, with points as packed x,y,z floats (3 * count floats).
+  Status insert_scan(const float origin_xyz[3], const float* points_xyz, std::size_t count,
+                     float max_range_m);
+
+  // Sessions are numbered 1, 2, ... (at most 65535). kWrongState if one is already open /
+  // none is open; kCapacity when the numbers are used up.
+  Status begin_session();
+  Status end_session();
+  bool in_session() const { return in_session_; }
+  // The open session, or the last one begun (0 before the first).
+  std::uint32_t current_session() const { return session_; }
+
+  // Keys: voxel k spans [k*res, (k+1)*res), k = floor(x * (1/res)) computed in double as OctoMap.
+  // kOutOfBounds for non-finite points or |k| >= 2^20.
+  Status key_of(const Eigen::Vector3f& point, VoxelKey& key) const;
+  // Unchecked version (caller knows the point is valid).
+  VoxelKey key_of(const Eigen::Vector3f& point) const;
+  Eigen::Vector3f center_of(const VoxelKey& key) const;
+  static bool in_extent(const VoxelKey& key);
+
+  // OccupancyQuery. Points/keys outside the extent, and never observed voxels, are unknown.
+  float resolution_m() const override { return config_.resolution_m; }
+  VoxelState state(const VoxelKey& key) const override;
+  VoxelState state_at(const Eigen::Vector3f& point) const;
+  VoxelInfo info(const VoxelKey& key) const;
+  VoxelInfo info_at(const Eigen::Vector3f& point) const;
+  float probability(const VoxelKey& key) const { return info(key).probability; }
+  float p_fo(const VoxelKey& key) const { return info(key).p_fo; }
+  float p_of(const VoxelKey& key) const { return info(key).p_of; }
+  std::uint32_t last_seen_session(const VoxelKey& key) const { return info(key).last_seen_session; }
+  // The raw voxel, or nullptr if its block is not allocated.
+  const Voxel* find_voxel(const VoxelKey& key) const;
+
+  // First voxel along the segment from -> to (both voxels included, exact traversal) that is
+  // occupied, or also unknown when unknown_blocks. kOk (hit.found tells), kOutOfBounds if an
+  // endpoint is non-finite or outside the extent. Work bounded by |to - from| / res.
+  Status first_blocking(const Eigen::Vector3f& from, const Eigen::Vector3f& to, bool unknown_blocks,
+                        SegmentHit& hit) const;
+
+  // Allocated blocks, in allocation order: block i has block coordinates block_key(i)
+  // (voxel = 8 * block + local) and kBlockVoxels voxels indexed by local_index().
+  std::uint32_t block_count() const { return blocks_used_; }
+  VoxelKey block_key(std::uint32_t i) const;
+  const Voxel* block_voxels(std::uint32_t i) const {
+    return voxels_ + std::size_t{i} * kBlockVoxels;
+  }
+  template <typename F>  // f(const VoxelKey& block, const Voxel* voxels)
+  void for_each_block(F&& f) const {
+    for (std::uint32_t i = 0; i < blocks_used_; ++i) f(block_key(i), block_voxels(i));
+  }
+  template <typename F>  // f(const VoxelKey& voxel, const Voxel& v) for every known voxel
+  void for_each_known_voxel(F&& f) const {
+    for (std::uint32_t i = 0; i < blocks_used_; ++i) {
+      const VoxelKey o = block_origin(block_key(i));
+      const Voxel* v = block_voxels(i);
+      for (std::uint32_t j = 0; j < kBlockVoxels; ++j) {
+        if (!is_known(v[j])) continue;
+        f(VoxelKey{o.x + static_cast<std::int32_t>(j & 7),
+                   o.y + static_cast<std::int32_t>((j >> 3) & 7),
+                   o.z + static_cast<std::int32_t>(j >> 6)},
+          v[j]);
+      }
+    }
+  }
+
+  // For loaders: empty the map (capacities kept, counters zeroed), write a whole block of raw
+  // voxels (allocating it if needed; kCapacity when full, kOutOfBounds for a bad block key,
+  // kWrongState inside a session), and restore the session number (not inside a session).
+  void clear();
+  Status restore_block(const VoxelKey& block, const Voxel* voxels);
+  Status restore_session_counter(std::uint32_t last_session);
+
+  MapStats stats() const;
+
+ private:
+  struct ScanBlock;  // per-scan scratch of one touched block (miss/hit bit masks)
+
+  std::uint32_t find_slot(std::uint64_t packed) const;
+  std::uint32_t find_or_allocate_slot(std::uint64_t packed);
+  std::uint32_t scan_entry_for(std::int32_t bx, std::int32_t by, std::int32_t bz);
+  template <typename PointAt>
+  Status insert_scan_impl(const Eigen::Vector3f& origin, PointAt point_at, std::size_t count,
+                          float max_range_m);
+  void trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
+                 const std::int32_t kb[3], bool hit_end);
+  void flush_scan();
+  void apply_block(const ScanBlock& sb);
+
+  MapConfig config_{};
+  FixedLogOdds fixed_{};
+  double inv_res_ = 10.0;
+  std::size_t bytes_reserved_ = 0;
+  std::size_t fixed_bytes_ = 0;  // index + scratch + cache (counted in bytes_in_use)
+
+  Voxel* voxels_ = nullptr;                   // block_capacity * 512
+  std::uint64_t* slot_keys_ = nullptr;        // packed block key per pool slot
+  std::uint32_t* slot_scan_entry_ = nullptr;  // index into scan_blocks_, or kNone
+  std::uint8_t* slot_in_session_ = nullptr;   // 1 while listed in session_blocks_
+  std::uint32_t blocks_used_ = 0;
+
+  std::uint64_t* hash_keys_ = nullptr;
+  std::uint32_t* hash_slots_ = nullptr;
+  std::uint32_t hash_mask_ = 0;
+
+  ScanBlock* scan_blocks_ = nullptr;
+  std::uint32_t scan_capacity_ = 0;
+  std::uint32_t scan_used_ = 0;
+
+  std::uint32_t* session_blocks_ = nullptr;  // capacity = block_capacity (each block once)
+  std::uint32_t session_used_ = 0;
+
+  std::uint64_t* cache_keys_ = nullptr;
+  std::uint32_t* cache_slots_ = nullptr;
+  std::uint32_t cache_bits_ = 0;
+
+  std::uint32_t session_ = 0;
+  bool in_session_ = false;
+  bool scan_dropped_ = false;
+
+  MapStats counters_{};
+};
+
+}  // namespace revisit::map
