@@ -1,0 +1,7 @@
+# Tests of the host tool: the CLI's flag parser and OctoMap interop (needs OctoMap, so only
+# with the host port).
+if(NOT REVISIT_BUILD_HOST_PORT)
+  return()
+endif()
+
+revisit_add_gtest(test_cli_flags SOURCES test_flags.cpp test_progress.cpp LIBS revisit_cli_support)
