@@ -23,6 +23,7 @@ add_subdirectory(core)
 add_subdirectory(hal)
 
 if(REVISIT_BUILD_FIRMWARE)
+  enable_testing()  # firmware images run as ctests in QEMU
   add_subdirectory(ports/cortex-m)
 else()
   add_subdirectory(ports/linux)
