@@ -1,0 +1,1 @@
+revisit_add_fuzzer(fuzz_common SOURCES fuzz_common.cpp)
