@@ -1,0 +1,17 @@
+#pragma once
+#include "core/plan/plan_types.hpp"
+
+namespace revisit::plan {
+
+// What the planner asks before it adds or rewires an edge: can the robot's body move in a
+// straight line from `from` to `to` without touching blocked space? The map-based checker is
+// MapEdgeChecker; benchmarks and tests plug in exact analytic worlds.
+class EdgeChecker {
+ public:
+  virtual bool edge_free(const Vec3f& from, const Vec3f& to) = 0;
+
+ protected:
+  ~EdgeChecker() = default;
+};
+
+}  // namespace revisit::plan

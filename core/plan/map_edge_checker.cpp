@@ -1,0 +1,232 @@
+#include "core/plan/map_edge_checker.hpp"
+
+#include <cmath>
+
+namespace revisit::plan {
+namespace {
+
+// libccd objects. Everything is converted to ccd_real_t (double on the host package, float in
+// the single-precision cross builds) inside the support functions.
+struct SweptBody {
+  ccd_real_t a[3];
+  ccd_real_t b[3];
+  BodyConfig::Shape shape;
+  ccd_real_t radius;   // sphere / cylinder, grown by the margin
+  ccd_real_t half[3];  // box half extents (or cylinder half height in half[2]), grown
+};
+
+struct VoxelCube {
+  ccd_real_t centre[3];
+  ccd_real_t half;
+};
+
+ccd_real_t sign_of(ccd_real_t v) { return v >= CCD_ZERO ? CCD_ONE : -CCD_ONE; }
+
+void swept_support(const void* obj, const ccd_vec3_t* dir, ccd_vec3_t* out) {
+  const SweptBody& s = *static_cast<const SweptBody*>(obj);
+  const ccd_real_t* d = dir->v;
+  // The segment's support point: whichever end lies farther along dir.
+  const ccd_real_t along =
+      (s.b[0] - s.a[0]) * d[0] + (s.b[1] - s.a[1]) * d[1] + (s.b[2] - s.a[2]) * d[2];
+  const ccd_real_t* end = along > CCD_ZERO ? s.b : s.a;
+  ccd_real_t body[3] = {CCD_ZERO, CCD_ZERO, CCD_ZERO};
+  switch (s.shape) {
+    case BodyConfig::Shape::kSphere: {
+      const ccd_real_t len = CCD_SQRT(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+      if (len > CCD_ZERO) {
+        for (int k = 0; k < 3; ++k) body[k] = d[k] * (s.radius / len);
+      }
+      break;
+    }
+    case BodyConfig::Shape::kBox:
+      for (int k = 0; k < 3; ++k) body[k] = sign_of(d[k]) * s.half[k];
+      break;
+    case BodyConfig::Shape::kCylinder: {
+      const ccd_real_t len = CCD_SQRT(d[0] * d[0] + d[1] * d[1]);
+      if (len > CCD_ZERO) {
+        body[0] = d[0] * (s.radius / len);
+        body[1] = d[1] * (s.radius / len);
+      }
+      body[2] = sign_of(d[2]) * s.half[2];
+      break;
+    }
+  }
+  for (int k = 0; k < 3; ++k) out->v[k] = end[k] + body[k];
+}
+
+void cube_support(const void* obj, const ccd_vec3_t* dir, ccd_vec3_t* out) {
+  const VoxelCube& c = *static_cast<const VoxelCube*>(obj);
+  for (int k = 0; k < 3; ++k) out->v[k] = c.centre[k] + sign_of(dir->v[k]) * c.half;
+}
+
+// First GJK direction: from the cube towards the segment's midpoint (any non-zero one works).
+void first_dir(const void* o1, const void* o2, ccd_vec3_t* dir) {
+  const SweptBody& s = *static_cast<const SweptBody*>(o1);
+  const VoxelCube& c = *static_cast<const VoxelCube*>(o2);
+  ccd_real_t len2 = CCD_ZERO;
+  for (int k = 0; k < 3; ++k) {
+    dir->v[k] = (s.a[k] + s.b[k]) * CCD_REAL(0.5) - c.centre[k];
+    len2 += dir->v[k] * dir->v[k];
+  }
+  if (!(len2 > CCD_ZERO)) {
+    dir->v[0] = CCD_ONE;
+    dir->v[1] = CCD_ZERO;
+    dir->v[2] = CCD_ZERO;
+  }
+}
+
+// Narrows [t0, t1] to the parameters where p0 + t*d lies in [lo, hi]; false when empty.
+bool clip(float p0, float d, float lo, float hi, float* t0, float* t1) {
+  if (d == 0.0f) return p0 >= lo && p0 <= hi && *t0 <= *t1;
+  float ta = (lo - p0) / d;
+  float tb = (hi - p0) / d;
+  if (ta > tb) {
+    const float t = ta;
+    ta = tb;
+    tb = t;
+  }
+  if (ta > *t0) *t0 = ta;
+  if (tb < *t1) *t1 = tb;
+  return *t0 <= *t1;
+}
+
+std::int32_t floor_index(float v, float inv_res) {
+  return static_cast<std::int32_t>(std::floor(v * inv_res));
+}
+
+bool keys_in_range(const Vec3f& lo, const Vec3f& hi, float inv_res) {
+  const float lim = static_cast<float>(map::kMaxVoxelCoord);
+  return std::fabs(lo.x * inv_res) < lim && std::fabs(lo.y * inv_res) < lim &&
+         std::fabs(lo.z * inv_res) < lim && std::fabs(hi.x * inv_res) < lim &&
+         std::fabs(hi.y * inv_res) < lim && std::fabs(hi.z * inv_res) < lim;
+}
+
+}  // namespace
+
+Status MapEdgeChecker::init(const MapCheckerConfig& config, const map::OccupancyQuery* map) {
+  if (!config.body.valid() || !config.bounds.valid() || !is_finite(config.bounds.min) ||
+      !is_finite(config.bounds.max) || !std::isfinite(config.margin_m) ||
+      config.max_voxels_per_edge == 0) {
+    return Status::kInvalidArgument;
+  }
+  const MapCheckerConfig old = config_;
+  config_ = config;
+  const Status s = set_map(map);
+  if (s != Status::kOk) {
+    config_ = old;
+    return s;
+  }
+  CCD_INIT(&ccd_);
+  ccd_.first_dir = first_dir;
+  ccd_.support1 = swept_support;
+  ccd_.support2 = cube_support;
+  // Touching contacts are settled by the margin; 64 iterations are plenty for these shapes.
+  ccd_.max_iterations = 64;
+  stats_ = MapCheckerStats{};
+  return Status::kOk;
+}
+
+Status MapEdgeChecker::set_map(const map::OccupancyQuery* map) {
+  if (map == nullptr) return Status::kInvalidArgument;
+  const float res = map->resolution_m();
+  if (!(res > 0.0f) || !std::isfinite(res)) return Status::kInvalidArgument;
+  map_ = map;
+  res_m_ = res;
+  margin_m_ = config_.margin_m >= 0.0f ? config_.margin_m : 0.01f * res;
+  enum_radius_m_ = config_.body.bounding_radius_m() + margin_m_;
+  skip_dist_m_ = enum_radius_m_ + 0.5f * std::sqrt(3.0f) * res;
+  sure_dist_m_ = config_.body.inscribed_radius_m();
+  return Status::kOk;
+}
+
+bool MapEdgeChecker::voxel_hits(const Vec3f& a, const Vec3f& b, const map::VoxelKey& key) {
+  const Vec3f centre{(static_cast<float>(key.x) + 0.5f) * res_m_,
+                     (static_cast<float>(key.y) + 0.5f) * res_m_,
+                     (static_cast<float>(key.z) + 0.5f) * res_m_};
+  const float d2 = squared_distance_to_segment(centre, a, b);
+  if (d2 > skip_dist_m_ * skip_dist_m_) return false;
+  if (d2 < sure_dist_m_ * sure_dist_m_) {
+    ++stats_.voxels_sure_hit;
+    return true;
+  }
+  SweptBody body{};
+  body.a[0] = a.x, body.a[1] = a.y, body.a[2] = a.z;
+  body.b[0] = b.x, body.b[1] = b.y, body.b[2] = b.z;
+  body.shape = config_.body.shape;
+  const ccd_real_t m = static_cast<ccd_real_t>(margin_m_);
+  body.radius = static_cast<ccd_real_t>(config_.body.radius_m) + m;
+  if (config_.body.shape == BodyConfig::Shape::kBox) {
+    body.half[0] = static_cast<ccd_real_t>(config_.body.half_extents_m.x) + m;
+    body.half[1] = static_cast<ccd_real_t>(config_.body.half_extents_m.y) + m;
+    body.half[2] = static_cast<ccd_real_t>(config_.body.half_extents_m.z) + m;
+  } else {
+    body.half[2] = static_cast<ccd_real_t>(config_.body.half_height_m) + m;
+  }
+  VoxelCube cube{};
+  cube.centre[0] = centre.x, cube.centre[1] = centre.y, cube.centre[2] = centre.z;
+  cube.half = static_cast<ccd_real_t>(0.5f * res_m_);
+  ++stats_.gjk_calls;
+  return ccdGJKIntersect(&body, &cube, &ccd_) != 0;
+}
+
+bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
+  ++stats_.edges_checked;
+  if (map_ == nullptr || !is_finite(a) || !is_finite(b) || !config_.bounds.contains(a) ||
+      !config_.bounds.contains(b)) {
+    ++stats_.edges_out_of_bounds;
+    ++stats_.edges_blocked;
+    return false;
+  }
+  const float r = enum_radius_m_;
+  const float inv_res = 1.0f / res_m_;
+  const Vec3f lo{(a.x < b.x ? a.x : b.x) - r, (a.y < b.y ? a.y : b.y) - r,
+                 (a.z < b.z ? a.z : b.z) - r};
+  const Vec3f hi{(a.x > b.x ? a.x : b.x) + r, (a.y > b.y ? a.y : b.y) + r,
+                 (a.z > b.z ? a.z : b.z) + r};
+  if (!keys_in_range(lo, hi, inv_res)) {
+    ++stats_.edges_out_of_bounds;
+    ++stats_.edges_blocked;
+    return false;
+  }
+  const Vec3f d = b - a;
+  std::uint32_t visited = 0;
+  // Nested slab clipping: for each x column of voxels, the part of the segment within r of that
+  // column bounds the y range; within each (x, y) column, it bounds the z range.
+  const std::int32_t x_lo = floor_index(lo.x, inv_res);
+  const std::int32_t x_hi = floor_index(hi.x, inv_res);
+  for (std::int32_t ix = x_lo; ix <= x_hi; ++ix) {
+    float tx0 = 0.0f, tx1 = 1.0f;
+    const float vx = static_cast<float>(ix) * res_m_;
+    if (!clip(a.x, d.x, vx - r, vx + res_m_ + r, &tx0, &tx1)) continue;
+    const float ya = a.y + d.y * tx0, yb = a.y + d.y * tx1;
+    const std::int32_t y_lo = floor_index((ya < yb ? ya : yb) - r, inv_res);
+    const std::int32_t y_hi = floor_index((ya > yb ? ya : yb) + r, inv_res);
+    for (std::int32_t iy = y_lo; iy <= y_hi; ++iy) {
+      float t0 = tx0, t1 = tx1;
+      const float vy = static_cast<float>(iy) * res_m_;
+      if (!clip(a.y, d.y, vy - r, vy + res_m_ + r, &t0, &t1)) continue;
+      const float za = a.z + d.z * t0, zb = a.z + d.z * t1;
+      const std::int32_t z_lo = floor_index((za < zb ? za : zb) - r, inv_res);
+      const std::int32_t z_hi = floor_index((za > zb ? za : zb) + r, inv_res);
+      for (std::int32_t iz = z_lo; iz <= z_hi; ++iz) {
+        if (++visited > config_.max_voxels_per_edge) {
+          stats_.voxels_visited += visited - 1;
+          ++stats_.edges_too_big;
+          ++stats_.edges_blocked;
+          return false;
+        }
+        const map::VoxelKey key{ix, iy, iz};
+        if (!blocked(map_->state(key))) continue;
+        if (voxel_hits(a, b, key)) {
+          stats_.voxels_visited += visited;
+          ++stats_.edges_blocked;
+          return false;
+        }
+      }
+    }
+  }
+  stats_.voxels_visited += visited;
+  return true;
+}
+
+}  // namespace revisit::plan

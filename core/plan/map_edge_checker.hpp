@@ -1,0 +1,74 @@
+#pragma once
+#include <ccd/ccd.h>
+
+#include <cstdint>
+
+#include "core/common/status.hpp"
+#include "core/map/map_types.hpp"
+#include "core/plan/body_config.hpp"
+#include "core/plan/edge_checker.hpp"
+
+namespace revisit::plan {
+
+struct MapCheckerConfig {
+  BodyConfig body;
+  // Edges whose end points leave these bounds are blocked.
+  Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};
+  bool unknown_traversable = false;
+  // The narrow phase tests the body grown by this much, so that no verdict hinges on the last
+  // bit of a touching contact (and float and double libccd builds agree). Negative: 1% of the
+  // voxel size.
+  float margin_m = -1.0f;
+  // Bounded work: an edge whose swept body spans more voxels than this is reported blocked.
+  std::uint32_t max_voxels_per_edge = 1u << 18;
+};
+
+struct MapCheckerStats {
+  std::uint64_t edges_checked = 0;
+  std::uint64_t edges_blocked = 0;
+  std::uint64_t edges_out_of_bounds = 0;  // an end point outside the bounds or not finite
+  std::uint64_t edges_too_big = 0;        // more voxels than max_voxels_per_edge
+  std::uint64_t voxels_visited = 0;       // state() look-ups
+  std::uint64_t voxels_sure_hit = 0;      // blocked voxel centre inside the swept body
+  std::uint64_t gjk_calls = 0;
+};
+
+// Checks the swept robot body along an edge against the occupied (and, unless traversable,
+// unknown) voxels of an OccupancyQuery. Broadphase: only voxels within the body's bounding
+// radius of the segment are enumerated (nested slab clipping), a blocked voxel whose centre is
+// farther than bounding radius + half-diagonal is skipped, one whose centre lies within the
+// inscribed radius collides at once, and the rest go to libccd's GJK (ccdGJKIntersect: no
+// allocation) of the swept body (Minkowski sum of body and segment) against the voxel cube.
+class MapEdgeChecker final : public EdgeChecker {
+ public:
+  // kInvalidArgument for a bad body, bounds or margin, or a null map / non-positive resolution.
+  Status init(const MapCheckerConfig& config, const map::OccupancyQuery* map);
+  // Swaps the map (same resolution rules); kInvalidArgument keeps the old one.
+  Status set_map(const map::OccupancyQuery* map);
+
+  bool edge_free(const Vec3f& from, const Vec3f& to) override;
+
+  const MapCheckerStats& stats() const { return stats_; }
+  void reset_stats() { stats_ = MapCheckerStats{}; }
+  const MapCheckerConfig& config() const { return config_; }
+  float margin_m() const { return margin_m_; }
+
+ private:
+  bool blocked(map::VoxelState s) const {
+    return s == map::VoxelState::kOccupied ||
+           (s == map::VoxelState::kUnknown && !config_.unknown_traversable);
+  }
+  bool voxel_hits(const Vec3f& a, const Vec3f& b, const map::VoxelKey& key);
+
+  MapCheckerConfig config_;
+  const map::OccupancyQuery* map_ = nullptr;
+  float res_m_ = 0.0f;
+  float margin_m_ = 0.0f;
+  float enum_radius_m_ = 0.0f;  // bounding radius + margin
+  float skip_dist_m_ = 0.0f;    // bounding radius + half diagonal + margin
+  float sure_dist_m_ = 0.0f;    // inscribed radius
+  ccd_t ccd_{};
+  MapCheckerStats stats_;
+};
+
+}  // namespace revisit::plan

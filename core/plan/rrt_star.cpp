@@ -1,0 +1,347 @@
+#include "core/plan/rrt_star.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace revisit::plan {
+namespace {
+
+bool positive_finite(float v) { return v > 0.0f && std::isfinite(v); }
+
+Aabb intersect(const Aabb& a, const Aabb& b) {
+  return {{std::max(a.min.x, b.min.x), std::max(a.min.y, b.min.y), std::max(a.min.z, b.min.z)},
+          {std::min(a.max.x, b.max.x), std::min(a.max.y, b.max.y), std::min(a.max.z, b.max.z)}};
+}
+
+Vec3f clamp_into(const Vec3f& p, const Aabb& box) {
+  return {std::min(std::max(p.x, box.min.x), box.max.x),
+          std::min(std::max(p.y, box.min.y), box.max.y),
+          std::min(std::max(p.z, box.min.z), box.max.z)};
+}
+
+constexpr std::size_t kPad = 16;  // alignment slack per array taken from the arena
+
+}  // namespace
+
+bool RrtStar::config_valid(const PlannerConfig& c) {
+  const bool buckets_ok = c.grid_buckets > 0 && c.grid_buckets <= (1u << 20) &&
+                          (c.grid_buckets & (c.grid_buckets - 1)) == 0;
+  return c.capacity >= 2 && c.capacity <= kMaxNodes && c.bounds.valid() &&
+         is_finite(c.bounds.min) && is_finite(c.bounds.max) &&
+         positive_finite(c.sampling_half_extents_m.x) &&
+         positive_finite(c.sampling_half_extents_m.y) &&
+         positive_finite(c.sampling_half_extents_m.z) && positive_finite(c.sampling_radius_m) &&
+         positive_finite(c.extension_range_m) && positive_finite(c.connection_radius_m) &&
+         c.max_neighbours >= 1 && c.max_neighbours < kMaxNodes && buckets_ok &&
+         c.min_rewire_gain_m >= 0.0f && std::isfinite(c.min_rewire_gain_m) &&
+         c.min_step_m >= 0.0f && c.min_step_m < c.extension_range_m;
+}
+
+std::size_t RrtStar::required_bytes(const PlannerConfig& c) {
+  const std::size_t n = static_cast<std::size_t>(c.max_neighbours) + 1;
+  return NodeTree::required_bytes(c.capacity) + NodeGrid::required_bytes(c.grid_buckets) +
+         n * (sizeof(NodeIndex) + 2 * sizeof(float) + sizeof(std::uint8_t) +
+              sizeof(std::uint16_t)) +
+         5 * kPad;
+}
+
+Status RrtStar::init(const PlannerConfig& config, MemoryArena& arena, EdgeChecker* checker) {
+  if (!config_valid(config) || checker == nullptr) return Status::kInvalidArgument;
+  if (arena.remaining() < required_bytes(config)) return Status::kCapacity;
+  config_ = config;
+  checker_ = checker;
+  Status s = tree_.init(config.capacity, arena);
+  if (s != Status::kOk) return s;
+  s = grid_.init(config.grid_buckets, config.connection_radius_m, tree_, arena);
+  if (s != Status::kOk) return s;
+  const std::uint32_t n = config.max_neighbours + 1;
+  nb_ = arena.take_array<NodeIndex>(n);
+  nb_cost_ = arena.take_array<float>(n);
+  nb_dist_ = arena.take_array<float>(n);
+  nb_state_ = arena.take_array<std::uint8_t>(n);
+  order_ = arena.take_array<std::uint16_t>(n);
+  if (nb_ == nullptr || nb_cost_ == nullptr || nb_dist_ == nullptr || nb_state_ == nullptr ||
+      order_ == nullptr) {
+    return Status::kCapacity;
+  }
+  protected_ = kNoNode;
+  stats_ = PlannerStats{};
+  return Status::kOk;
+}
+
+Status RrtStar::reset(const Vec3f& root_position, float yaw_rad) {
+  if (!tree_.initialised()) return Status::kNotInitialised;
+  if (!is_finite(root_position)) return Status::kInvalidArgument;
+  if (!config_.bounds.contains(root_position)) return Status::kOutOfBounds;
+  const Status s = tree_.reset(root_position, yaw_rad);
+  if (s != Status::kOk) return s;
+  grid_.clear();
+  grid_.insert(tree_.root());
+  protected_ = kNoNode;
+  return Status::kOk;
+}
+
+Status RrtStar::set_checker(EdgeChecker* checker) {
+  if (checker == nullptr) return Status::kInvalidArgument;
+  checker_ = checker;
+  return Status::kOk;
+}
+
+bool RrtStar::edge_free(const Vec3f& a, const Vec3f& b) {
+  ++stats_.edges_checked;
+  return checker_->edge_free(a, b);
+}
+
+Aabb RrtStar::root_sampling_box() const {
+  const Vec3f c = tree_.node(tree_.root()).position;
+  const Vec3f h =
+      config_.sampling_shape == PlannerConfig::SamplingShape::kBox
+          ? config_.sampling_half_extents_m
+          : Vec3f{config_.sampling_radius_m, config_.sampling_radius_m, config_.sampling_radius_m};
+  return intersect({c - h, c + h}, config_.bounds);
+}
+
+Vec3f RrtStar::sample(const Aabb& box, Rng& rng) const {
+  auto draw = [&]() {
+    const float x = rng.uniform(box.min.x, box.max.x);
+    const float y = rng.uniform(box.min.y, box.max.y);
+    const float z = rng.uniform(box.min.z, box.max.z);
+    return Vec3f{x, y, z};
+  };
+  Vec3f p = draw();
+  if (config_.sampling_shape == PlannerConfig::SamplingShape::kSphere) {
+    const Vec3f c = tree_.node(tree_.root()).position;
+    const float r2 = config_.sampling_radius_m * config_.sampling_radius_m;
+    for (std::uint32_t k = 1; k < config_.sphere_sample_attempts && squared_norm(p - c) > r2; ++k) {
+      p = draw();
+    }
+  }
+  return p;
+}
+
+Status RrtStar::iterate(Rng& rng, NodeIndex* added) {
+  if (!tree_.initialised() || tree_.root() == kNoNode) return Status::kNotInitialised;
+  return iterate_in(root_sampling_box(), nullptr, 0.0f, rng, added);
+}
+
+Status RrtStar::grow(Rng& rng, std::uint32_t iterations) {
+  for (std::uint32_t i = 0; i < iterations; ++i) {
+    const Status s = iterate(rng);
+    if (s != Status::kOk) return s;
+  }
+  return Status::kOk;
+}
+
+Status RrtStar::grow_to(Rng& rng, std::uint32_t target_nodes, std::uint32_t max_iterations) {
+  for (std::uint32_t i = 0; i < max_iterations && tree_.size() < target_nodes; ++i) {
+    const Status s = iterate(rng);
+    if (s != Status::kOk) return s;
+  }
+  return Status::kOk;
+}
+
+bool RrtStar::prune_leaf(Rng& rng, NodeIndex keep) {
+  const std::uint32_t slots = tree_.slot_count();
+  const std::uint32_t start = rng.below(slots);
+  for (std::uint32_t k = 0; k < slots; ++k) {
+    const NodeIndex i = static_cast<NodeIndex>((start + k) % slots);
+    if (!tree_.live(i) || i == tree_.root() || i == keep || i == protected_ ||
+        tree_.node(i).first_child != kNoNode) {
+      continue;
+    }
+    grid_.remove(i);
+    tree_.remove_leaf(i);
+    return true;
+  }
+  return false;
+}
+
+Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, Rng& rng,
+                           NodeIndex* added) {
+  ++stats_.iterations;
+  if (added != nullptr) *added = kNoNode;
+  const bool to_goal = goal != nullptr && rng.uniform01() < goal_bias;
+  const Vec3f s = to_goal ? *goal : sample(box, rng);
+
+  // Steer from the nearest node.
+  const NodeIndex nearest = grid_.nearest(s);
+  const Vec3f from = tree_.node(nearest).position;
+  const Vec3f dir = s - from;
+  const float d = norm(dir);
+  if (d < config_.min_step_m) {
+    ++stats_.samples_too_close;
+    return Status::kOk;
+  }
+  const float range = config_.extension_range_m;
+  const Vec3f x = clamp_into(d > range ? from + dir * (range / d) : s, config_.bounds);
+  if (!edge_free(from, x)) {
+    ++stats_.steer_blocked;
+    return Status::kOk;
+  }
+
+  // Neighbours within the radius; the nearest is always a candidate (its edge is known free).
+  bool truncated = false;
+  std::uint32_t n =
+      grid_.within(x, config_.connection_radius_m, nb_, config_.max_neighbours, &truncated);
+  if (truncated) ++stats_.neighbours_truncated;
+  bool has_nearest = false;
+  for (std::uint32_t k = 0; k < n; ++k) has_nearest = has_nearest || nb_[k] == nearest;
+  if (!has_nearest) nb_[n++] = nearest;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    const Node& nb = tree_.node(nb_[k]);
+    nb_dist_[k] = distance(nb.position, x);
+    nb_cost_[k] = nb.cost_m + nb_dist_[k];
+    nb_state_[k] = nb_[k] == nearest ? kValid : kUnchecked;
+    order_[k] = static_cast<std::uint16_t>(k);
+  }
+  std::sort(order_, order_ + n, [this](std::uint16_t a, std::uint16_t b) {
+    return nb_cost_[a] < nb_cost_[b] || (nb_cost_[a] == nb_cost_[b] && nb_[a] < nb_[b]);
+  });
+
+  // Choose parent: the cheapest neighbour with a free edge (checked lazily in cost order).
+  std::uint32_t parent_k = n;
+  for (std::uint32_t o = 0; o < n; ++o) {
+    const std::uint32_t k = order_[o];
+    if (nb_state_[k] == kValid || edge_free(tree_.node(nb_[k]).position, x)) {
+      nb_state_[k] = kValid;
+      parent_k = k;
+      break;
+    }
+    nb_state_[k] = kBlocked;
+  }
+  const NodeIndex parent = nb_[parent_k];
+
+  if (tree_.full()) {
+    if (!prune_leaf(rng, parent)) {
+      ++stats_.capacity_failures;
+      return Status::kCapacity;
+    }
+    ++stats_.leaves_pruned;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (!tree_.live(nb_[k])) nb_state_[k] = kGone;
+    }
+  }
+  const NodeIndex id = tree_.add_leaf(parent, x);
+  grid_.insert(id);
+  ++stats_.nodes_added;
+  if (added != nullptr) *added = id;
+
+  // Rewire: neighbours whose path gets shorter through the new node.
+  const float cost_new = tree_.node(id).cost_m;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (k == parent_k || nb_state_[k] == kGone || nb_state_[k] == kBlocked) continue;
+    const NodeIndex j = nb_[k];
+    const float via = cost_new + nb_dist_[k];
+    if (!(via < tree_.node(j).cost_m - config_.min_rewire_gain_m)) continue;
+    if (nb_state_[k] == kUnchecked) {
+      nb_state_[k] = edge_free(x, tree_.node(j).position) ? kValid : kBlocked;
+      if (nb_state_[k] != kValid) continue;
+    }
+    if (tree_.reparent(j, id) == Status::kOk) ++stats_.rewires;
+  }
+  return Status::kOk;
+}
+
+void RrtStar::rebuild_grid() {
+  grid_.clear();
+  for (std::uint32_t s = 0; s < tree_.slot_count(); ++s) {
+    const NodeIndex i = static_cast<NodeIndex>(s);
+    if (tree_.live(i)) grid_.insert(i);
+  }
+}
+
+Status RrtStar::reroot(NodeIndex new_root, NodeIndex branch_end, NodeIndex* kept_end) {
+  if (!tree_.initialised()) return Status::kNotInitialised;
+  const Status s = tree_.keep_branch(new_root, branch_end);
+  if (s != Status::kOk) return s;
+  NodeIndex last = tree_.root();
+  for (NodeIndex c = tree_.node(last).first_child; c != kNoNode; c = tree_.node(c).first_child) {
+    if (!edge_free(tree_.node(last).position, tree_.node(c).position)) {
+      tree_.remove_subtree(c);
+      ++stats_.reroot_cuts;
+      break;
+    }
+    last = c;
+  }
+  rebuild_grid();
+  protected_ = last;
+  if (kept_end != nullptr) *kept_end = last;
+  return Status::kOk;
+}
+
+NodeIndex RrtStar::best_node_near(const Vec3f& goal, float tolerance_m) const {
+  NodeIndex best = kNoNode;
+  const float tol2 = tolerance_m * tolerance_m;
+  for (std::uint32_t s = 0; s < tree_.slot_count(); ++s) {
+    const NodeIndex i = static_cast<NodeIndex>(s);
+    if (!tree_.live(i) || squared_norm(tree_.node(i).position - goal) > tol2) continue;
+    if (best == kNoNode || tree_.node(i).cost_m < tree_.node(best).cost_m) best = i;
+  }
+  return best;
+}
+
+Status RrtStar::find_path(const GoalQuery& q, Rng& rng, NodeIndex* reached) {
+  if (reached != nullptr) *reached = kNoNode;
+  if (!tree_.initialised() || tree_.root() == kNoNode) return Status::kNotInitialised;
+  if (!is_finite(q.goal) || !positive_finite(q.tolerance_m) || !(q.goal_bias >= 0.0f) ||
+      !(q.goal_bias <= 1.0f) || !(q.sampling_margin_m >= 0.0f) ||
+      !std::isfinite(q.sampling_margin_m)) {
+    return Status::kInvalidArgument;
+  }
+  if (!config_.bounds.contains(q.goal)) return Status::kOutOfBounds;
+  const Vec3f r = tree_.node(tree_.root()).position;
+  const Vec3f m{q.sampling_margin_m, q.sampling_margin_m, q.sampling_margin_m};
+  const Aabb around{{std::min(r.x, q.goal.x), std::min(r.y, q.goal.y), std::min(r.z, q.goal.z)},
+                    {std::max(r.x, q.goal.x), std::max(r.y, q.goal.y), std::max(r.z, q.goal.z)}};
+  const Aabb box = intersect({around.min - m, around.max + m}, config_.bounds);
+
+  NodeIndex best = best_node_near(q.goal, q.tolerance_m);
+  const float tol2 = q.tolerance_m * q.tolerance_m;
+  if (best == kNoNode || !q.stop_at_first) {
+    if (best != kNoNode) protected_ = best;
+    for (std::uint32_t it = 0; it < q.max_iterations; ++it) {
+      NodeIndex added = kNoNode;
+      if (iterate_in(box, &q.goal, q.goal_bias, rng, &added) != Status::kOk) break;
+      if (added == kNoNode || squared_norm(tree_.node(added).position - q.goal) > tol2) continue;
+      if (best == kNoNode || !tree_.live(best) ||
+          tree_.node(added).cost_m < tree_.node(best).cost_m) {
+        best = added;
+        protected_ = best;
+      }
+      if (q.stop_at_first) break;
+    }
+    best = best_node_near(q.goal, q.tolerance_m);
+  }
+  if (best == kNoNode) return Status::kNotFound;
+  protected_ = best;
+  if (reached != nullptr) *reached = best;
+  return Status::kOk;
+}
+
+Status RrtStar::set_protected(NodeIndex node) {
+  if (node != kNoNode && !tree_.live(node)) return Status::kInvalidArgument;
+  protected_ = node;
+  return Status::kOk;
+}
+
+Status RrtStar::set_gain(NodeIndex node, float gain) {
+  if (!tree_.live(node)) return Status::kInvalidArgument;
+  Node& n = tree_.node(node);
+  n.gain = gain;
+  n.flags = static_cast<std::uint8_t>(n.flags | Node::kGainCached);
+  return Status::kOk;
+}
+
+Status RrtStar::set_score(NodeIndex node, float score) {
+  if (!tree_.live(node)) return Status::kInvalidArgument;
+  tree_.node(node).score = score;
+  return Status::kOk;
+}
+
+Status RrtStar::set_yaw(NodeIndex node, float yaw_rad) {
+  if (!tree_.live(node)) return Status::kInvalidArgument;
+  tree_.node(node).yaw_rad = yaw_rad;
+  return Status::kOk;
+}
+
+}  // namespace revisit::plan
