@@ -5,6 +5,7 @@
 
 #include "core/common/memory_arena.hpp"
 #include "core/common/status.hpp"
+#include "core/map/block_index.hpp"
 #include "core/map/map_types.hpp"
 #include "core/map/occupancy_params.hpp"
 #include "core/map/voxel.hpp"
@@ -194,14 +195,17 @@ class DynamicMap final : public OccupancyQuery {
  private:
   struct ScanBlock;  // per-scan scratch of one touched block (miss/hit bit masks)
 
+ public:
+  static constexpr std::size_t kScanBlockBytes = 136;  // sizeof(ScanBlock)
+
+ private:
   std::uint32_t find_slot(std::uint64_t packed) const;
   std::uint32_t find_or_allocate_slot(std::uint64_t packed);
-  std::uint32_t scan_entry_for(std::int32_t bx, std::int32_t by, std::int32_t bz);
+  ScanBlock* scan_block_at(std::int32_t bx, std::int32_t by, std::int32_t bz);
   template <typename PointAt>
   Status insert_scan_impl(const Eigen::Vector3f& origin, PointAt point_at, std::size_t count,
                           float max_range_m);
-  void trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
-                 const std::int32_t kb[3], bool hit_end);
+  void trace_ray(const double a[3], const double b[3], bool hit_end);
   void flush_scan();
   void apply_block(const ScanBlock& sb);
 
@@ -217,9 +221,7 @@ class DynamicMap final : public OccupancyQuery {
   std::uint8_t* slot_in_session_ = nullptr;   // 1 while listed in session_blocks_
   std::uint32_t blocks_used_ = 0;
 
-  std::uint64_t* hash_keys_ = nullptr;
-  std::uint32_t* hash_slots_ = nullptr;
-  std::uint32_t hash_mask_ = 0;
+  BlockIndex index_{};
 
   ScanBlock* scan_blocks_ = nullptr;
   std::uint32_t scan_capacity_ = 0;

@@ -1,6 +1,8 @@
 #pragma once
 #include <cstdint>
 
+#include "core/common/status.hpp"
+
 namespace revisit::map {
 
 // Occupancy update model as probabilities (thesis Table 4.1). A voxel is occupied when its clamped
@@ -25,10 +27,13 @@ constexpr float kLogOddsScale = 4096.0f;
 
 // The parameters converted once to fixed-point log-odds (what the voxels actually add).
 struct FixedLogOdds {
-  std::int16_t hit = 0;   // added on a hit (clamp_max - clamp_min when prob_hit >= 1)
-  std::int16_t miss = 0;  // added on a miss (negative)
-  std::int16_t min = 0;   // clamp_min as log-odds
-  std::int16_t max = 0;   // clamp_max as log-odds
+  std::int32_t hit = 0;   // added on a hit (clamp_max - clamp_min when prob_hit >= 1)
+  std::int32_t miss = 0;  // added on a miss (negative)
+  std::int32_t min = 0;   // clamp_min as log-odds (fits int16)
+  std::int32_t max = 0;   // clamp_max as log-odds (fits int16)
 };
+
+// Validates params (see OccupancyParams) and converts them; kInvalidArgument leaves out as it was.
+Status to_fixed_log_odds(const OccupancyParams& params, FixedLogOdds& out);
 
 }  // namespace revisit::map

@@ -1,0 +1,2 @@
+revisit_add_gtest(test_map SOURCES
+  test_voxel_ray.cpp)
