@@ -2,6 +2,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 namespace revisit::port {
 
@@ -16,25 +17,18 @@ class TextLine {
     while (*s != '\0') put(*s++);
     return *this;
   }
-  TextLine& dec(std::uint64_t v) {
-    char digits[20];
-    int n = 0;
-    do {
-      digits[n++] = static_cast<char>('0' + v % 10);
-      v /= 10;
-    } while (v != 0);
-    while (n > 0) put(digits[--n]);
-    return *this;
-  }
-  TextLine& dec(std::int64_t v) {
-    if (v < 0) {
-      put('-');
-      return dec(std::uint64_t{0} - static_cast<std::uint64_t>(v));
+  // Any integer type, in decimal (int32_t is `long` on arm-none-eabi, so no fixed overloads).
+  template <typename Int>
+  TextLine& dec(Int v) {
+    static_assert(std::is_integral<Int>::value, "dec() formats integers");
+    if constexpr (std::is_signed<Int>::value) {
+      if (v < 0) {
+        put('-');
+        return unsigned_dec(std::uint64_t{0} - static_cast<std::uint64_t>(v));
+      }
     }
-    return dec(static_cast<std::uint64_t>(v));
+    return unsigned_dec(static_cast<std::uint64_t>(v));
   }
-  TextLine& dec(std::uint32_t v) { return dec(std::uint64_t{v}); }
-  TextLine& dec(std::int32_t v) { return dec(std::int64_t{v}); }
   // Zero-padded hexadecimal with exactly `digits` digits (lowest ones kept).
   TextLine& hex(std::uint64_t v, int digits) {
     for (int i = digits - 1; i >= 0; --i) put("0123456789abcdef"[(v >> (4 * i)) & 0xFu]);
@@ -58,7 +52,7 @@ class TextLine {
     for (int i = 0; i < decimals; ++i) scale *= 10;
     if (f > 1e12f) return text("huge");
     const auto scaled = static_cast<std::uint64_t>(f * static_cast<float>(scale) + 0.5f);
-    dec(scaled / scale);
+    unsigned_dec(scaled / scale);
     if (decimals > 0) {
       put('.');
       std::uint64_t frac = scaled % scale;
@@ -77,6 +71,16 @@ class TextLine {
   }
 
  private:
+  TextLine& unsigned_dec(std::uint64_t v) {
+    char digits[20];
+    int n = 0;
+    do {
+      digits[n++] = static_cast<char>('0' + v % 10);
+      v /= 10;
+    } while (v != 0);
+    while (n > 0) put(digits[--n]);
+    return *this;
+  }
   void put(char c) {
     if (size_ + 1 < kCapacity) {
       buffer_[size_++] = c;

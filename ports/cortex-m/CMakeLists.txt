@@ -13,11 +13,17 @@ add_library(revisit_cortexm_runtime OBJECT startup.cpp semihosting.cpp runtime_n
 target_include_directories(revisit_cortexm_runtime PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(revisit_cortexm_runtime PRIVATE revisit_core_flags)
 
-# revisit_add_firmware(NAME SOURCES a.cpp ... [LIBS x ...] [NO_TEST] [TIMEOUT s])
+# The HAL over semihosting (Log, Clock, Storage) and the SysTick instruction counter.
+add_library(revisit_cortexm_hal STATIC semihosting_hal.cpp instruction_counter.cpp)
+target_link_libraries(revisit_cortexm_hal PUBLIC revisit::hal PRIVATE revisit_core_flags)
+
+# revisit_add_firmware(NAME SOURCES a.cpp ... [LIBS x ...] [NO_TEST] [EXCLUDE_FROM_ALL] [TIMEOUT s])
 # An ELF for mps2-an500 plus (unless NO_TEST) a ctest that boots it in QEMU; the firmware's
 # exit status (semihosting SYS_EXIT_EXTENDED) is the test result.
 function(revisit_add_firmware name)
   cmake_parse_arguments(ARG "NO_TEST;EXCLUDE_FROM_ALL" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  # Semihosting file paths are relative to QEMU's working directory: one scratch folder each.
+  set(workdir ${CMAKE_CURRENT_BINARY_DIR}/run-${name})
   if(ARG_EXCLUDE_FROM_ALL)
     add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
   else()
@@ -33,12 +39,14 @@ function(revisit_add_firmware name)
     if(NOT ARG_TIMEOUT)
       set(ARG_TIMEOUT 60)
     endif()
-    add_test(NAME ${name} COMMAND ${name})
+    file(MAKE_DIRECTORY ${workdir})
+    add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${workdir})
     set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
   endif()
 endfunction()
 
 revisit_add_firmware(firmware_smoke SOURCES firmware_smoke.cpp)
+revisit_add_firmware(firmware_hal SOURCES firmware_hal.cpp LIBS revisit_cortexm_hal)
 
 # Negative controls for the no-heap link: images that do allocate must fail to link, with the
 # wrapper named in the error. Built by ctest (not by `all`), one at a time in this build tree.
