@@ -32,12 +32,12 @@ Status to_fixed_log_odds(const OccupancyParams& p, FixedLogOdds& out) {
   f.min = quantise(lmin);
   f.max = quantise(lmax);
   // A certain hit (p >= 1) is infinite log-odds: the full clamp range reaches max from anywhere.
-  const double lhit = p.prob_hit >= 1.0f ? lmax - lmin : logit(p.prob_hit);
-  const double lmiss = logit(p.prob_miss);
   // Steps beyond the clamp range act like the range itself.
-  const double range = lmax - lmin;
-  f.hit = quantise(lhit > range ? range : lhit);
-  f.miss = quantise(lmiss < -range ? -range : lmiss);
+  const std::int32_t range = f.max - f.min;
+  const std::int32_t hit = p.prob_hit >= 1.0f ? range : quantise(logit(p.prob_hit));
+  const std::int32_t miss = quantise(logit(p.prob_miss));
+  f.hit = hit > range ? range : hit;
+  f.miss = miss < -range ? -range : miss;
   if (f.hit <= 0 || f.miss >= 0) return Status::kInvalidArgument;
   out = f;
   return Status::kOk;

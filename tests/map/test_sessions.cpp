@@ -1,0 +1,215 @@
+// Sessions and the Markov transition counters (DESIGN.md core/map): each voxel observed in a
+// session compares its state at session start with its state at the end, once.
+#include <gtest/gtest.h>
+
+#include "core/common/rng.hpp"
+#include "tests/map/map_test_util.hpp"
+
+namespace revisit::map {
+namespace {
+
+constexpr VoxelKey kA{2, 2, 2};
+constexpr VoxelKey kB{-40, 17, 5};  // another block
+constexpr VoxelKey kC{3, 2, 2};     // same block as kA
+
+// The fast preset makes the state follow a single observation (a hit always gives occupied;
+// three misses always give free).
+MapConfig fast_config() { return test::small_config(0.1f, OccupancyParams::fast_preset()); }
+
+void make_free(DynamicMap& m, const VoxelKey& k) {
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(test::observe_miss(m, k), Status::kOk);
+  ASSERT_EQ(m.state(k), VoxelState::kFree);
+}
+void make_occupied(DynamicMap& m, const VoxelKey& k) {
+  ASSERT_EQ(test::observe_hit(m, k), Status::kOk);
+  ASSERT_EQ(m.state(k), VoxelState::kOccupied);
+}
+void session(DynamicMap& m, const VoxelKey& k, VoxelState end_state) {
+  ASSERT_EQ(m.begin_session(), Status::kOk);
+  if (end_state == VoxelState::kFree) make_free(m, k);
+  if (end_state == VoxelState::kOccupied) make_occupied(m, k);
+  ASSERT_EQ(m.end_session(), Status::kOk);
+}
+
+TEST(Sessions, FirstObservationFromUnknownCountsNothing) {
+  test::OwnedMap om(fast_config());
+  session(om.map, kA, VoxelState::kOccupied);
+  const Voxel v = om.map.info(kA).raw;
+  EXPECT_EQ(v.markov & 0x0FFFFFFFu, 0u);
+  EXPECT_EQ(om.map.p_fo(kA), 0.5f);
+  EXPECT_EQ(om.map.p_of(kA), 0.5f);
+  EXPECT_EQ(om.map.last_seen_session(kA), 1u);
+}
+
+TEST(Sessions, AppearingOnceFromFreeRaisesPfoAndLeavesPofAtHalf) {
+  test::OwnedMap om(fast_config());
+  session(om.map, kA, VoxelState::kFree);
+  session(om.map, kA, VoxelState::kOccupied);
+  const Voxel v = om.map.info(kA).raw;
+  EXPECT_EQ(n_free(v), 1u);
+  EXPECT_EQ(n_fo(v), 1u);
+  EXPECT_EQ(n_occ(v), 0u);
+  EXPECT_EQ(n_of(v), 0u);
+  EXPECT_GT(om.map.p_fo(kA), 0.5f);
+  EXPECT_FLOAT_EQ(om.map.p_fo(kA), 2.0f / 3.0f);
+  EXPECT_EQ(om.map.p_of(kA), 0.5f);
+}
+
+TEST(Sessions, VanishingOnceFromOccupiedRaisesPofAndLeavesPfoAtHalf) {
+  test::OwnedMap om(fast_config());
+  session(om.map, kA, VoxelState::kOccupied);
+  session(om.map, kA, VoxelState::kFree);
+  const Voxel v = om.map.info(kA).raw;
+  EXPECT_EQ(n_occ(v), 1u);
+  EXPECT_EQ(n_of(v), 1u);
+  EXPECT_EQ(n_free(v), 0u);
+  EXPECT_FLOAT_EQ(om.map.p_of(kA), 2.0f / 3.0f);
+  EXPECT_EQ(om.map.p_fo(kA), 0.5f);
+}
+
+TEST(Sessions, StayingFreeLowersPfo) {
+  test::OwnedMap om(fast_config());
+  session(om.map, kA, VoxelState::kFree);
+  for (int i = 0; i < 4; ++i) session(om.map, kA, VoxelState::kFree);
+  EXPECT_EQ(n_free(om.map.info(kA).raw), 4u);
+  EXPECT_FLOAT_EQ(om.map.p_fo(kA), 1.0f / 6.0f);
+  EXPECT_EQ(om.map.p_of(kA), 0.5f);
+}
+
+TEST(Sessions, OnlyStartAndEndStateOfASessionCount) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  session(m, kA, VoxelState::kFree);
+  // Free -> occupied -> free within one session: no transition.
+  ASSERT_EQ(m.begin_session(), Status::kOk);
+  make_occupied(m, kA);
+  make_free(m, kA);
+  make_occupied(m, kA);
+  make_free(m, kA);
+  ASSERT_EQ(m.end_session(), Status::kOk);
+  const Voxel v = m.info(kA).raw;
+  EXPECT_EQ(n_free(v), 1u);
+  EXPECT_EQ(n_fo(v), 0u);
+}
+
+TEST(Sessions, VoxelNotObservedInASessionKeepsItsCounters) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  session(m, kA, VoxelState::kFree);
+  session(m, kA, VoxelState::kOccupied);
+  const Voxel before = m.info(kA).raw;
+  session(m, kB, VoxelState::kOccupied);
+  const Voxel after = m.info(kA).raw;
+  EXPECT_EQ(after.markov & 0x0FFFFFFFu, before.markov & 0x0FFFFFFFu);
+  EXPECT_EQ(after.last_session, 2u);
+}
+
+TEST(Sessions, TwoVoxelsInOneSessionAreBothCounted) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  ASSERT_EQ(m.begin_session(), Status::kOk);
+  make_free(m, kA);
+  make_occupied(m, kB);
+  make_free(m, kC);
+  ASSERT_EQ(m.end_session(), Status::kOk);
+  ASSERT_EQ(m.begin_session(), Status::kOk);
+  make_occupied(m, kA);
+  make_free(m, kB);
+  make_occupied(m, kC);
+  ASSERT_EQ(m.end_session(), Status::kOk);
+  EXPECT_EQ(n_fo(m.info(kA).raw), 1u);
+  EXPECT_EQ(n_of(m.info(kB).raw), 1u);
+  EXPECT_EQ(n_fo(m.info(kC).raw), 1u);
+  EXPECT_EQ(n_free(m.info(kA).raw), 1u);
+  EXPECT_EQ(n_occ(m.info(kB).raw), 1u);
+  EXPECT_EQ(n_free(m.info(kC).raw), 1u);
+}
+
+TEST(Sessions, SaturatingCounterHalvesAllFour) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  session(m, kA, VoxelState::kOccupied);
+  // 10 occupied -> free transitions, then free sessions until n_free saturates.
+  for (int i = 0; i < 10; ++i) {
+    session(m, kA, VoxelState::kFree);      // from occupied: n_occ+1, n_of+1
+    session(m, kA, VoxelState::kOccupied);  // from free: n_free+1, n_fo+1
+  }
+  Voxel v = m.info(kA).raw;
+  ASSERT_EQ(n_occ(v), 10u);
+  ASSERT_EQ(n_of(v), 10u);
+  ASSERT_EQ(n_free(v), 10u);
+  ASSERT_EQ(n_fo(v), 10u);
+  session(m, kA, VoxelState::kFree);  // from occupied, n_occ 11
+  for (std::uint32_t n = 11; n < kCounterMax; ++n) {
+    session(m, kA, VoxelState::kFree);  // from free, stays free
+    v = m.info(kA).raw;
+    ASSERT_EQ(n_free(v), n) << "before saturation";
+  }
+  session(m, kA, VoxelState::kFree);  // n_free reaches 127: all halved
+  v = m.info(kA).raw;
+  EXPECT_EQ(n_free(v), kCounterMax / 2);
+  EXPECT_EQ(n_fo(v), 5u);
+  EXPECT_EQ(n_occ(v), 5u);
+  EXPECT_EQ(n_of(v), 5u);
+}
+
+TEST(Sessions, EstimatesConvergeToTheToggleFrequencies) {
+  constexpr float kFo = 0.3f;
+  constexpr float kOf = 0.6f;
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  Rng rng(31);
+  VoxelState s = VoxelState::kFree;
+  session(m, kA, s);
+  std::uint32_t from_free = 0, fo = 0, from_occ = 0, of = 0;
+  for (int i = 0; i < 110; ++i) {  // below saturation: the counts are exact
+    const bool toggle = rng.uniform01() < (s == VoxelState::kFree ? kFo : kOf);
+    const VoxelState next =
+        toggle ? (s == VoxelState::kFree ? VoxelState::kOccupied : VoxelState::kFree) : s;
+    (s == VoxelState::kFree ? from_free : from_occ) += 1;
+    if (toggle) (s == VoxelState::kFree ? fo : of) += 1;
+    session(m, kA, next);
+    s = next;
+  }
+  EXPECT_FLOAT_EQ(m.p_fo(kA), static_cast<float>(fo + 1) / static_cast<float>(from_free + 2));
+  EXPECT_FLOAT_EQ(m.p_of(kA), static_cast<float>(of + 1) / static_cast<float>(from_occ + 2));
+  EXPECT_NEAR(m.p_fo(kA), kFo, 0.12f);
+  EXPECT_NEAR(m.p_of(kA), kOf, 0.12f);
+}
+
+TEST(Sessions, InsertOutsideASessionChangesOccupancyOnly) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  session(m, kA, VoxelState::kFree);
+  make_occupied(m, kA);  // no session open
+  const Voxel v = m.info(kA).raw;
+  EXPECT_EQ(v.markov & 0x0FFFFFFFu, 0u);
+  EXPECT_EQ(v.last_session, 1u);
+  EXPECT_EQ(m.state(kA), VoxelState::kOccupied);
+  // The next session starts from occupied.
+  session(m, kA, VoxelState::kFree);
+  EXPECT_EQ(n_occ(m.info(kA).raw), 1u);
+  EXPECT_EQ(n_of(m.info(kA).raw), 1u);
+}
+
+TEST(Sessions, EndWithoutBeginIsWrongState) {
+  test::OwnedMap om(fast_config());
+  EXPECT_EQ(om.map.end_session(), Status::kWrongState);
+  EXPECT_EQ(om.map.current_session(), 0u);
+  ASSERT_EQ(om.map.begin_session(), Status::kOk);
+  EXPECT_EQ(om.map.current_session(), 1u);
+  EXPECT_TRUE(om.map.in_session());
+  ASSERT_EQ(om.map.end_session(), Status::kOk);
+  EXPECT_FALSE(om.map.in_session());
+  EXPECT_EQ(om.map.stats().sessions_completed, 1u);
+}
+
+TEST(Sessions, SessionNumbersRunOutWithCapacity) {
+  test::OwnedMap om(fast_config());
+  ASSERT_EQ(om.map.restore_session_counter(0xFFFFu), Status::kOk);
+  EXPECT_EQ(om.map.begin_session(), Status::kCapacity);
+  EXPECT_FALSE(om.map.in_session());
+}
+
+}  // namespace
+}  // namespace revisit::map
