@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "core/common/rng.hpp"
+#include "core/plan/node_grid.hpp"
+
+namespace revisit::plan {
+namespace {
+
+// Brute-force references over the live nodes.
+std::vector<NodeIndex> brute_within(const NodeTree& t, const Vec3f& p, float r) {
+  std::vector<NodeIndex> out;
+  for (std::uint32_t i = 0; i < t.slot_count(); ++i) {
+    const auto n = static_cast<NodeIndex>(i);
+    if (t.live(n) && squared_norm(t.node(n).position - p) <= r * r) out.push_back(n);
+  }
+  return out;
+}
+
+NodeIndex brute_nearest(const NodeTree& t, const Vec3f& p) {
+  NodeIndex best = kNoNode;
+  float best_d2 = 0;
+  for (std::uint32_t i = 0; i < t.slot_count(); ++i) {
+    const auto n = static_cast<NodeIndex>(i);
+    if (!t.live(n)) continue;
+    const float d2 = squared_norm(t.node(n).position - p);
+    if (best == kNoNode || d2 < best_d2) best = n, best_d2 = d2;
+  }
+  return best;
+}
+
+struct GridFixture : ::testing::TestWithParam<std::uint32_t> {
+  void build(std::uint32_t buckets, float cell) {
+    buffer.resize(NodeTree::required_bytes(2000) + NodeGrid::required_bytes(buckets));
+    MemoryArena arena(buffer.data(), buffer.size());
+    ASSERT_EQ(tree.init(2000, arena), Status::kOk);
+    ASSERT_EQ(grid.init(buckets, cell, tree, arena), Status::kOk);
+    ASSERT_EQ(tree.reset({0, 0, 0}, 0), Status::kOk);
+    grid.insert(tree.root());
+  }
+  Vec3f random_point(Rng& rng) {
+    return {rng.uniform(-8, 8), rng.uniform(-5, 5), rng.uniform(-1.5f, 1.5f)};
+  }
+  // Random inserts (as leaves of random nodes) and removals of random leaves.
+  void churn(Rng& rng, int steps) {
+    for (int s = 0; s < steps; ++s) {
+      const auto pick = static_cast<NodeIndex>(rng.below(tree.slot_count()));
+      if (!tree.live(pick)) continue;
+      if (rng.below(4) == 0 && pick != tree.root() && tree.node(pick).first_child == kNoNode) {
+        grid.remove(pick);
+        ASSERT_EQ(tree.remove_leaf(pick), Status::kOk);
+      } else {
+        const NodeIndex n = tree.add_leaf(pick, random_point(rng));
+        if (n != kNoNode) grid.insert(n);
+      }
+    }
+  }
+  std::vector<std::uint8_t> buffer;
+  NodeTree tree;
+  NodeGrid grid;
+};
+
+TEST_P(GridFixture, WithinMatchesBruteForceAfterInsertsAndRemovals) {
+  build(GetParam(), 1.0f);
+  Rng rng(7);
+  churn(rng, 3000);
+  std::vector<NodeIndex> got(2000);
+  for (int q = 0; q < 300; ++q) {
+    const Vec3f p = random_point(rng);
+    const float r = rng.uniform(0.05f, 1.0f);
+    bool truncated = true;
+    const std::uint32_t n = grid.within(p, r, got.data(), 2000, &truncated);
+    std::vector<NodeIndex> a(got.begin(), got.begin() + n);
+    std::sort(a.begin(), a.end());
+    EXPECT_EQ(a, brute_within(tree, p, r));
+    EXPECT_FALSE(truncated);
+  }
+}
+
+TEST_P(GridFixture, NearestMatchesBruteForce) {
+  build(GetParam(), 1.0f);
+  Rng rng(11);
+  for (int round = 0; round < 4; ++round) {
+    churn(rng, 400);
+    for (int q = 0; q < 200; ++q) {
+      const Vec3f p = rng.below(2) ? random_point(rng) : Vec3f{rng.uniform(-30, 30), 0, 20};
+      const NodeIndex got = grid.nearest(p);
+      const NodeIndex want = brute_nearest(tree, p);
+      ASSERT_NE(got, kNoNode);
+      EXPECT_EQ(squared_norm(tree.node(got).position - p),
+                squared_norm(tree.node(want).position - p));
+    }
+  }
+}
+
+// 1 bucket: every cell aliases; 4096: few collisions.
+INSTANTIATE_TEST_SUITE_P(BucketCounts, GridFixture, ::testing::Values(1u, 64u, 4096u));
+
+TEST(NodeGrid, WithinStopsAtCapacityAndSaysSo) {
+  std::vector<std::uint8_t> buffer(NodeTree::required_bytes(64) + NodeGrid::required_bytes(64));
+  MemoryArena arena(buffer.data(), buffer.size());
+  NodeTree tree;
+  NodeGrid grid;
+  ASSERT_EQ(tree.init(64, arena), Status::kOk);
+  ASSERT_EQ(grid.init(64, 1.0f, tree, arena), Status::kOk);
+  ASSERT_EQ(tree.reset({0, 0, 0}, 0), Status::kOk);
+  grid.insert(tree.root());
+  for (int i = 0; i < 20; ++i) grid.insert(tree.add_leaf(tree.root(), {0.01f * i, 0, 0}));
+  NodeIndex out[8];
+  bool truncated = false;
+  EXPECT_EQ(grid.within({0, 0, 0}, 0.5f, out, 8, &truncated), 8u);
+  EXPECT_TRUE(truncated);
+}
+
+TEST(NodeGrid, InitRefusesBucketCountThatIsNotAPowerOfTwo) {
+  std::vector<std::uint8_t> buffer(4096);
+  MemoryArena arena(buffer.data(), buffer.size());
+  NodeTree tree;
+  NodeGrid grid;
+  ASSERT_EQ(tree.init(8, arena), Status::kOk);
+  EXPECT_EQ(grid.init(100, 1.0f, tree, arena), Status::kInvalidArgument);
+  EXPECT_EQ(grid.init(64, 0.0f, tree, arena), Status::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace revisit::plan
