@@ -5,4 +5,5 @@ if(NOT REVISIT_BUILD_HOST_PORT)
 endif()
 
 revisit_add_gtest(test_cli_flags SOURCES test_flags.cpp test_progress.cpp LIBS revisit_cli_support)
-revisit_add_gtest(test_octomap_io SOURCES test_scan_graph.cpp LIBS revisit_octomap_io)
+revisit_add_gtest(test_octomap_io SOURCES test_scan_graph.cpp test_map_export.cpp
+                  LIBS revisit_octomap_io)

@@ -58,7 +58,8 @@ double load_f64(const unsigned char* p) {
   return v;
 }
 
-bool check_pose(Walker& w, const std::string& where, GraphError* error) {
+// Checks the pose at the walker's position and returns its translation in translation[3].
+bool check_pose(Walker& w, const std::string& where, double translation[3], GraphError* error) {
   unsigned char pose[kGraphPoseBytes];
   const std::uint64_t start = w.offset();
   if (!w.read(pose, sizeof(pose), (where + " pose").c_str(), error)) return false;
@@ -79,6 +80,7 @@ bool check_pose(Walker& w, const std::string& where, GraphError* error) {
       error->message = where + " pose: non-finite value";
       return false;
     }
+    if (i < 3) translation[i] = v;
     if (i >= 3) norm2 += v * v;
   }
   if (std::fabs(std::sqrt(norm2) - 1.0) > 1e-3) {
@@ -145,7 +147,12 @@ bool validate_scan_graph(GraphBytes& bytes, std::uint64_t total_bytes, GraphLayo
       }
       done += n;
     }
-    if (!check_pose(w, where, error)) return false;
+    double t[3];
+    if (!check_pose(w, where, t, error)) return false;
+    for (int a = 0; a < 3; ++a) {
+      out.origin_min[a] = node == 0 ? t[a] : std::min(out.origin_min[a], t[a]);
+      out.origin_max[a] = node == 0 ? t[a] : std::max(out.origin_max[a], t[a]);
+    }
     if (!w.read(word, 4, (where + " id").c_str(), error)) return false;
     out.total_points += points;
     out.max_points_per_node = std::max(out.max_points_per_node, points);

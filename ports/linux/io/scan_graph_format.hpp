@@ -39,6 +39,9 @@ struct GraphLayout {
   std::uint32_t edge_count = 0;
   std::uint64_t total_points = 0;
   std::uint32_t max_points_per_node = 0;
+  // Bounding box of the node translations (sensor origins); zeros when there are no nodes.
+  double origin_min[3] = {0.0, 0.0, 0.0};
+  double origin_max[3] = {0.0, 0.0, 0.0};
 };
 
 // Sequential bytes of a graph (a file or a memory buffer), read front to back.
