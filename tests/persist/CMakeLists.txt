@@ -1,0 +1,1 @@
+revisit_add_gtest(test_persist SOURCES test_map_file_roundtrip.cpp)
