@@ -1,0 +1,21 @@
+# ctest helper: runs revisit-bench-map in a tiny mode and checks that it exits 0 and that its
+# last line is the JSON object with every field.
+execute_process(COMMAND ${BENCH} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+message("${out}")
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "revisit-bench-map exited with ${rc}: ${err}")
+endif()
+string(STRIP "${out}" out)
+string(REGEX MATCH "[^\n]*$" last "${out}")
+foreach(field name res revisit_pts_per_s octomap_pts_per_s ratio jaccard_occupied jaccard_free
+              bytes_per_known_voxel)
+  if(NOT last MATCHES "\"${field}\":")
+    message(FATAL_ERROR "last line lacks \"${field}\": ${last}")
+  endif()
+endforeach()
+if(NOT last MATCHES "^\\{\"workloads\":\\[.*\\]\\}$")
+  message(FATAL_ERROR "last line is not the JSON object: ${last}")
+endif()
+if(last MATCHES "null")
+  message(FATAL_ERROR "a field is null: ${last}")
+endif()
