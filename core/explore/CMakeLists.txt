@@ -1,1 +1,3 @@
 # Sources of core/explore: target_sources(revisit_core PRIVATE ...) here.
+target_sources(revisit_core PRIVATE
+  ${CMAKE_CURRENT_SOURCE_DIR}/gain.cpp)

@@ -1,0 +1,387 @@
+#include "core/explore/gain.hpp"
+
+#include <cmath>
+#include <cstring>
+
+namespace revisit::explore {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+constexpr float kTwoPi = 6.28318530717959f;
+constexpr float kMaxBinRad = 10.0f * kPi / 180.0f + 1.0e-6f;
+constexpr std::uint32_t kSigmaEntries = 256;
+constexpr std::uint32_t kMaxInflation = 16;
+constexpr float kHuge = 3.0e38f;
+constexpr std::uint32_t kFarVoxel = 0xFFFFFFFFu;  // beyond the near field: never shared
+
+float wrap_pi(float a) {
+  while (a > kPi) a -= kTwoPi;
+  while (a <= -kPi) a += kTwoPi;
+  return a;
+}
+
+std::int32_t floor_to_int(float v) { return static_cast<std::int32_t>(std::floor(v)); }
+
+// Ray directions in evaluation order: bin-major, then column, then row.
+void ray_direction(const GainConfig& c, std::uint32_t ray, float out[3]) {
+  const std::uint32_t per_bin = c.rays_per_bin * c.ray_rows;
+  const std::uint32_t bin = ray / per_bin;
+  const std::uint32_t column = (ray % per_bin) / c.ray_rows;
+  const std::uint32_t row = ray % c.ray_rows;
+  const float bin_rad = kTwoPi / static_cast<float>(c.yaw_bins);
+  const float yaw = (static_cast<float>(bin) +
+                     (static_cast<float>(column) + 0.5f) / static_cast<float>(c.rays_per_bin)) *
+                    bin_rad;
+  float elevation = 0.0f;
+  if (c.ray_rows > 1) {
+    elevation = -0.5f * c.vfov_rad +
+                c.vfov_rad * static_cast<float>(row) / static_cast<float>(c.ray_rows - 1);
+  }
+  out[0] = std::cos(elevation) * std::cos(yaw);
+  out[1] = std::cos(elevation) * std::sin(yaw);
+  out[2] = std::sin(elevation);
+}
+
+}  // namespace
+
+struct GainEvaluator::Layout {
+  std::uint32_t rays = 0;
+  std::uint32_t window = 0;
+  float near_radius_m = 0.0f;
+  std::uint32_t near_side = 0;
+  std::size_t near_bytes = 0;
+};
+
+bool GainEvaluator::layout(const GainConfig& c, float res, Layout* out) {
+  if (!(res > 0.0f) || !std::isfinite(res)) return false;
+  if (!(c.range_m > 0.0f) || !std::isfinite(c.range_m)) return false;
+  if (c.yaw_bins < 1 || c.yaw_bins > 4096 || c.rays_per_bin < 1 || c.rays_per_bin > 64) {
+    return false;
+  }
+  if (c.ray_rows < 1 || c.ray_rows > 256) return false;
+  if (kTwoPi / static_cast<float>(c.yaw_bins) > kMaxBinRad) return false;
+  if (!(c.hfov_rad > 0.0f) || !(c.hfov_rad <= kTwoPi) || !(c.vfov_rad >= 0.0f) ||
+      !(c.vfov_rad < kPi)) {
+    return false;
+  }
+  if (c.inflation_steps > kMaxInflation || !(c.sigmoid_a >= 0.0f) || !std::isfinite(c.sigmoid_b)) {
+    return false;
+  }
+  if (!c.bounds.valid()) return false;
+  const std::uint64_t rays = std::uint64_t{c.yaw_bins} * c.rays_per_bin * c.ray_rows;
+  if (rays > 65535) return false;
+  const float bin_rad = kTwoPi / static_cast<float>(c.yaw_bins);
+  std::uint32_t window = static_cast<std::uint32_t>(std::lround(c.hfov_rad / bin_rad));
+  if (window < 1) window = 1;
+  if (window > c.yaw_bins) return false;
+
+  // Smallest angle between two rays (brute force, init only).
+  const std::uint32_t n = static_cast<std::uint32_t>(rays);
+  float max_cos = -1.0f;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    float a[3];
+    ray_direction(c, i, a);
+    for (std::uint32_t j = i + 1; j < n; ++j) {
+      float b[3];
+      ray_direction(c, j, b);
+      const float d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+      if (d > max_cos) max_cos = d;
+    }
+  }
+  const float diag = res * 1.7320508f;
+  float near = 0.0f;
+  if (n > 1) {
+    if (max_cos > 1.0f) max_cos = 1.0f;
+    const float sin_min = std::sqrt(1.0f - max_cos * max_cos);
+    if (!(sin_min > 1.0e-4f)) return false;
+    near = diag / sin_min;
+  }
+  // The origin voxel and its neighbours are always de-duplicated (all rays share them).
+  if (near < 2.0f * diag) near = 2.0f * diag;
+  if (near > c.range_m + diag) near = c.range_m + diag;
+  const std::uint32_t half = static_cast<std::uint32_t>(std::ceil((near + diag) / res)) + 1u;
+  const std::uint64_t side = 2u * std::uint64_t{half} + 1u;
+  const std::uint64_t bytes = (side * side * side + 7u) / 8u;
+  if (bytes > c.max_near_field_bytes) return false;
+  out->rays = n;
+  out->window = window;
+  out->near_radius_m = near;
+  out->near_side = static_cast<std::uint32_t>(side);
+  out->near_bytes = static_cast<std::size_t>(bytes);
+  return true;
+}
+
+std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolution_m) {
+  Layout l;
+  if (!layout(config, resolution_m, &l)) return 0;
+  const std::size_t slack = 8 * 16;
+  return slack + sizeof(float) * 3 * l.rays + sizeof(std::uint16_t) * l.rays +
+         sizeof(float) * config.yaw_bins + sizeof(float) * (config.yaw_bins + l.window + 1) +
+         2 * l.near_bytes + sizeof(float) * kSigmaEntries;
+}
+
+Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryArena& arena) {
+  Layout l;
+  if (!layout(config, resolution_m, &l)) return Status::kInvalidArgument;
+  float* dirs = arena.take_array<float>(3u * l.rays);
+  std::uint16_t* ray_bin = arena.take_array<std::uint16_t>(l.rays);
+  float* bins = arena.take_array<float>(config.yaw_bins);
+  float* prefix = arena.take_array<float>(config.yaw_bins + l.window + 1u);
+  std::uint8_t* near_bits = arena.take_array<std::uint8_t>(2 * l.near_bytes);
+  float* sigma = arena.take_array<float>(kSigmaEntries);
+  if (dirs == nullptr || ray_bin == nullptr || bins == nullptr || prefix == nullptr ||
+      near_bits == nullptr || sigma == nullptr) {
+    return Status::kCapacity;
+  }
+  config_ = config;
+  res_m_ = resolution_m;
+  inv_res_ = 1.0f / resolution_m;
+  phi_ = resolution_m / config.range_m;
+  ray_count_ = l.rays;
+  window_bins_ = l.window;
+  near_radius_m_ = l.near_radius_m;
+  near_side_ = l.near_side;
+  near_half_ = static_cast<std::int32_t>((l.near_side - 1u) / 2u);
+  near_bytes_ = l.near_bytes;
+  const std::uint32_t per_bin = config.rays_per_bin * config.ray_rows;
+  for (std::uint32_t r = 0; r < l.rays; ++r) {
+    ray_direction(config, r, dirs + 3u * r);
+    ray_bin[r] = static_cast<std::uint16_t>(r / per_bin);
+  }
+  for (std::uint32_t d = 0; d < kSigmaEntries; ++d) {
+    sigma[d] =
+        1.0f / (1.0f + std::exp(-config.sigmoid_a * (static_cast<float>(d) - config.sigmoid_b)));
+  }
+  for (std::uint32_t n = 0; n < 130; ++n) recip_[n] = 1.0f / static_cast<float>(n + 2u);
+  std::memset(bins, 0, sizeof(float) * config.yaw_bins);
+  ray_bin_ = ray_bin;
+  bins_ = bins;
+  prefix_ = prefix;
+  near_bits_ = near_bits;
+  sigma_table_ = sigma;
+  dirs_ = dirs;
+  stats_ = GainStats{};
+  return Status::kOk;
+}
+
+float GainEvaluator::sigmoid(std::uint32_t sessions_since_seen) const {
+  return sigma_table_[sessions_since_seen < kSigmaEntries ? sessions_since_seen
+                                                          : kSigmaEntries - 1u];
+}
+
+void GainEvaluator::best_window(std::uint32_t* first_bin, float* gain) const {
+  const std::uint32_t n = config_.yaw_bins;
+  const std::uint32_t w = window_bins_;
+  prefix_[0] = 0.0f;
+  for (std::uint32_t i = 0; i < n + w; ++i) prefix_[i + 1] = prefix_[i] + bins_[i % n];
+  std::uint32_t best = 0;
+  float best_gain = prefix_[w] - prefix_[0];
+  for (std::uint32_t s = 1; s < n; ++s) {
+    const float g = prefix_[s + w] - prefix_[s];
+    if (g > best_gain) {
+      best_gain = g;
+      best = s;
+    }
+  }
+  *first_bin = best;
+  *gain = best_gain;
+}
+
+Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, GainResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = GainResult{};
+  if (!initialised()) return Status::kNotInitialised;
+  if (map.resolution_m() != res_m_) return Status::kInvalidArgument;
+  if (!plan::is_finite(p) || !config_.bounds.contains(p)) {
+    ++stats_.rejected;
+    return Status::kOutOfBounds;
+  }
+  open_session_ = map.open_session();
+  current_session_ = map.current_session();
+  cache_valid_ = false;
+  std::memset(near_bits_, 0, 2 * near_bytes_);
+  std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
+
+  const float origin[3] = {p.x * inv_res_, p.y * inv_res_, p.z * inv_res_};  // voxel units
+  const std::int32_t okey[3] = {floor_to_int(origin[0]), floor_to_int(origin[1]),
+                                floor_to_int(origin[2])};
+  const float lo[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
+  const float hi[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
+  const float pm[3] = {p.x, p.y, p.z};
+  std::uint32_t steps = 0;
+  for (std::uint32_t r = 0; r < ray_count_; ++r) {
+    const float* d = dirs_ + 3u * r;
+    // Where the ray leaves the bounds (the origin is inside, so it never re-enters).
+    float t_end = config_.range_m;
+    for (int a = 0; a < 3; ++a) {
+      if (d[a] > 1.0e-9f) {
+        const float t = (hi[a] - pm[a]) / d[a];
+        if (t < t_end) t_end = t;
+      } else if (d[a] < -1.0e-9f) {
+        const float t = (lo[a] - pm[a]) / d[a];
+        if (t < t_end) t_end = t;
+      }
+    }
+    bins_[ray_bin_[r]] += cast_ray(map, r, origin, okey, t_end * inv_res_, &steps);
+  }
+  std::uint32_t first = 0;
+  float gain = 0.0f;
+  best_window(&first, &gain);
+  const float bin_rad = kTwoPi / static_cast<float>(config_.yaw_bins);
+  out->gain = gain;
+  out->best_bin = first;
+  out->yaw_rad =
+      wrap_pi((static_cast<float>(first) + 0.5f * static_cast<float>(window_bins_)) * bin_rad);
+  out->voxel_steps = steps;
+  ++stats_.evaluations;
+  stats_.voxel_steps += steps;
+  return Status::kOk;
+}
+
+// Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
+float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
+                              const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
+  const float* d = dirs_ + 3u * ray;
+  std::int32_t key[3] = {okey[0], okey[1], okey[2]};
+  std::int32_t step[3];
+  float t_max[3];
+  float t_delta[3];
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] > 1.0e-9f) {
+      step[a] = 1;
+      t_delta[a] = 1.0f / d[a];
+      t_max[a] = (static_cast<float>(key[a] + 1) - origin[a]) / d[a];
+    } else if (d[a] < -1.0e-9f) {
+      step[a] = -1;
+      t_delta[a] = -1.0f / d[a];
+      t_max[a] = (static_cast<float>(key[a]) - origin[a]) / d[a];
+    } else {
+      step[a] = 0;
+      t_delta[a] = kHuge;
+      t_max[a] = kHuge;
+    }
+  }
+  const float near_t = near_radius_m_ * inv_res_;
+  const std::int32_t half = near_half_;
+  const std::uint32_t side = near_side_;
+  const bool unknown_on = config_.unknown_on;
+  const bool dynamic_on = config_.dynamic_on;
+  const bool revisit_on = config_.revisit_on;
+  const float w_unknown = config_.w_unknown;
+  const float w_dyn = config_.w_dynamic;
+  const float w_dyn_free = config_.w_dynamic * phi_;
+  const float w_rev = config_.w_revisit;
+  const std::uint32_t inflation = config_.inflation_steps;
+  const std::uint32_t open = open_session_;
+  const std::uint32_t current = current_session_;
+
+  // A free voxel's dynamic term counts once, from the first ray that passes it with no
+  // occupied voxel within `inflation` steps after it (bit 2 of the near field); its other terms
+  // count from the first ray that enters it (bit 1).
+  std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
+  float sum = 0.0f;
+  float ring[kMaxInflation];
+  std::uint32_t ring_idx[kMaxInflation];
+  std::uint32_t ring_head = 0;
+  std::uint32_t ring_count = 0;
+  auto commit = [&](float value, std::uint32_t idx) {
+    if (value == 0.0f) return;
+    if (idx != kFarVoxel) {
+      const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
+      if ((dyn_bits[idx >> 3] & mask) != 0) return;
+      dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] | mask);
+    }
+    sum += value;
+  };
+  std::uint32_t n = 0;
+  float t = 0.0f;
+  bool hit = false;
+  while (t < t_end) {
+    ++n;
+    bool counted = true;
+    std::uint32_t idx = kFarVoxel;
+    if (t < near_t) {
+      idx = static_cast<std::uint32_t>(key[0] - okey[0] + half) +
+            side * (static_cast<std::uint32_t>(key[1] - okey[1] + half) +
+                    side * static_cast<std::uint32_t>(key[2] - okey[2] + half));
+      const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
+      if ((near_bits_[idx >> 3] & mask) != 0) {
+        counted = false;
+      } else {
+        near_bits_[idx >> 3] = static_cast<std::uint8_t>(near_bits_[idx >> 3] | mask);
+      }
+    }
+    const std::int32_t bk[3] = {key[0] >> 3, key[1] >> 3, key[2] >> 3};
+    if (!cache_valid_ || bk[0] != cached_block_[0] || bk[1] != cached_block_[1] ||
+        bk[2] != cached_block_[2]) {
+      cached_block_[0] = bk[0];
+      cached_block_[1] = bk[1];
+      cached_block_[2] = bk[2];
+      cached_voxels_ = map.block(map::VoxelKey{bk[0], bk[1], bk[2]});
+      cache_valid_ = true;
+      ++stats_.block_lookups;
+    }
+    float dynamic = 0.0f;  // this step's free-space dynamic term (subject to inflation)
+    if (cached_voxels_ == nullptr) {
+      if (counted && unknown_on) sum += w_unknown;
+    } else {
+      const map::Voxel& v =
+          cached_voxels_[(key[0] & 7) | ((key[1] & 7) << 3) | ((key[2] & 7) << 6)];
+      if (v.log_odds == map::kUnknownLogOdds) {
+        if (counted && unknown_on) sum += w_unknown;
+      } else {
+        const bool seen_now = open != 0u && v.last_session == open;
+        const bool occupied = v.log_odds >= 0;
+        if (!seen_now) {
+          if (counted && revisit_on) {
+            const std::uint32_t since = current - v.last_session;
+            sum += w_rev * sigma_table_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
+          }
+          if (dynamic_on) {
+            if (occupied) {
+              if (counted) {
+                sum += w_dyn * static_cast<float>(map::n_of(v) + 1u) * recip_[map::n_occ(v)];
+              }
+            } else {
+              dynamic = w_dyn_free * static_cast<float>(map::n_fo(v) + 1u) * recip_[map::n_free(v)];
+            }
+          }
+        }
+        if (occupied) {
+          hit = true;
+          break;
+        }
+      }
+    }
+    // Free or unknown step: its dynamic term waits until the ray has gone `inflation` more
+    // steps without meeting an occupied voxel.
+    if (inflation == 0u) {
+      commit(dynamic, idx);
+    } else if (ring_count < inflation) {
+      const std::uint32_t slot = (ring_head + ring_count) % inflation;
+      ring[slot] = dynamic;
+      ring_idx[slot] = idx;
+      ++ring_count;
+    } else {
+      commit(ring[ring_head], ring_idx[ring_head]);
+      ring[ring_head] = dynamic;
+      ring_idx[ring_head] = idx;
+      ring_head = (ring_head + 1u) % inflation;
+    }
+    int axis = t_max[0] < t_max[1] ? 0 : 1;
+    if (t_max[2] < t_max[axis]) axis = 2;
+    t = t_max[axis];
+    t_max[axis] += t_delta[axis];
+    key[axis] += step[axis];
+  }
+  if (!hit) {
+    for (std::uint32_t i = 0; i < ring_count; ++i) {
+      const std::uint32_t slot = (ring_head + i) % inflation;
+      commit(ring[slot], ring_idx[slot]);
+    }
+  }
+  *steps += n;
+  return sum;
+}
+
+}  // namespace revisit::explore

@@ -1,0 +1,134 @@
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+#include "core/common/memory_arena.hpp"
+#include "core/common/status.hpp"
+#include "core/explore/voxel_source.hpp"
+#include "core/plan/plan_types.hpp"
+
+namespace revisit::explore {
+
+// Parameters of the information gain (thesis §3.2.1, eq. 3.1-3.5). Angles in radians.
+struct GainConfig {
+  float hfov_rad = 2.0071287f;     // 115 deg: the window of yaw bins a view covers
+  float vfov_rad = 1.0471976f;     // 60 deg: rays span elevations [-vfov/2, +vfov/2]
+  float range_m = 7.0f;            // voxels entered beyond this are not counted
+  std::uint32_t yaw_bins = 72;     // 360 deg / yaw_bins per bin (must be <= 10 deg: >= 36)
+  std::uint32_t rays_per_bin = 1;  // ray columns inside one bin
+  std::uint32_t ray_rows = 7;      // ray elevations, evenly spaced over the vfov (1 = level)
+
+  // Term weights; a term is off when its flag is false (the thesis's "dynamic gain off").
+  float w_unknown = 1.0f;  // wα
+  float w_dynamic = 1.0f;  // wβ
+  float w_revisit = 1.0f;  // wγ
+  bool unknown_on = true;
+  bool dynamic_on = true;
+  bool revisit_on = true;
+
+  float sigmoid_a = 0.5f;  // slope of σ(Δ) = 1 / (1 + exp(-a (Δ - b))), Δ in sessions
+  float sigmoid_b = 6.0f;  // offset in sessions
+  // Free voxels this many ray steps (or fewer) before an occupied voxel carry no dynamic
+  // term: noise makes the free space in front of surfaces look dynamic (thesis Fig. 3.1).
+  std::uint32_t inflation_steps = 4;
+
+  // Only voxels inside these bounds count; rays stop where they leave them.
+  plan::Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};
+  // Cap on the near-field de-duplication bitmap (see GainEvaluator); init fails above it.
+  std::size_t max_near_field_bytes = 1u << 20;
+};
+
+// The gain at one position for the best view direction.
+struct GainResult {
+  float gain = 0.0f;              // sum over the best window of yaw bins
+  float yaw_rad = 0.0f;           // centre of that window, in (-pi, pi]
+  std::uint32_t best_bin = 0;     // first bin of the window
+  std::uint32_t voxel_steps = 0;  // voxels the rays entered (work done)
+};
+
+struct GainStats {
+  std::uint64_t evaluations = 0;
+  std::uint64_t voxel_steps = 0;    // voxels entered by rays (each costs at most one read)
+  std::uint64_t block_lookups = 0;  // VoxelSource::block() calls (one per block change)
+  std::uint64_t rejected = 0;       // positions that were not finite / outside the bounds
+};
+
+// Information gain at a candidate position with the best of the yaws.
+//
+// Rays leave the position at `ray_rows` elevations and yaw_bins * rays_per_bin headings (bin
+// centres never lie on an axis). Each ray walks the voxels it crosses (exact traversal) until
+// range, the bounds, or the first occupied voxel, which is counted (a depth of one voxel).
+// A voxel contributes
+//   wα·[unknown] + wβ·(φ·[free]·p_fo·[not within inflation] + [occupied]·p_of) + wγ·σ(Δ)
+// with φ = res / range and Δ = sessions since it was last seen (γ for known voxels only), and
+// nothing if it was observed in the open session. Each ray's sum goes to its yaw bin; the
+// gain of a yaw is the sum over the window of bins its horizontal FOV covers, and the best
+// window is found with prefix sums over the bins.
+//
+// Each voxel counts at most once per evaluation: two rays at angle δ apart can only cross the
+// same voxel within diag/sin(δ) of the origin (diag = res·√3), so only voxels entered within
+// that "near field" are de-duplicated, with a bitmap cleared per evaluation; beyond it no voxel
+// can be shared. Memory: all from the arena at init; evaluate() never allocates and its work is
+// bounded by rays x (range / res) steps.
+class GainEvaluator {
+ public:
+  static std::size_t required_bytes(const GainConfig& config, float resolution_m);
+  // kInvalidArgument for a bad config (bins wider than 10 deg, window wider than the circle,
+  // non-positive range/resolution, too large a near field); kCapacity if the arena is too small.
+  Status init(const GainConfig& config, float resolution_m, MemoryArena& arena);
+
+  // kOk; kOutOfBounds (result zero) for a non-finite position or one outside the bounds;
+  // kInvalidArgument if the map's resolution differs from init's; kNotInitialised.
+  Status evaluate(const VoxelSource& map, const plan::Vec3f& position, GainResult* out);
+
+  // Per-bin gains of the last evaluation (yaw_bins values; bin b covers yaws
+  // [b, b+1) * 2pi / yaw_bins).
+  const float* bin_gains() const { return bins_; }
+  std::uint32_t window_bins() const { return window_bins_; }
+  std::uint32_t ray_count() const { return ray_count_; }
+  float near_field_m() const { return near_radius_m_; }
+  // The best window over the current bin_gains() (exposed for tests).
+  void best_window(std::uint32_t* first_bin, float* gain) const;
+
+  const GainConfig& config() const { return config_; }
+  const GainStats& stats() const { return stats_; }
+  bool initialised() const { return dirs_ != nullptr; }
+
+  // σ(Δ) as used by evaluate() (Δ clamped to the table).
+  float sigmoid(std::uint32_t sessions_since_seen) const;
+
+ private:
+  struct Layout;
+  static bool layout(const GainConfig& config, float resolution_m, Layout* out);
+  float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
+                 const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
+
+  GainConfig config_{};
+  float res_m_ = 0.1f;
+  float inv_res_ = 10.0f;
+  float phi_ = 0.0f;
+  std::uint32_t ray_count_ = 0;
+  std::uint32_t window_bins_ = 0;
+  float* dirs_ = nullptr;  // 3 per ray
+  std::uint16_t* ray_bin_ = nullptr;
+  float* bins_ = nullptr;    // yaw_bins
+  float* prefix_ = nullptr;  // yaw_bins + window_bins + 1
+  std::uint8_t* near_bits_ = nullptr;
+  std::uint32_t near_side_ = 0;  // voxels per side of the near-field cube
+  std::int32_t near_half_ = 0;
+  std::size_t near_bytes_ = 0;
+  float near_radius_m_ = 0.0f;
+  float* sigma_table_ = nullptr;  // kSigmaEntries
+  float recip_[130] = {};         // 1 / (n + 2) for counters n in [0, 127]
+
+  // Per-evaluation state shared by the rays (block cache).
+  std::uint32_t open_session_ = 0;
+  std::uint32_t current_session_ = 0;
+  std::int32_t cached_block_[3] = {0, 0, 0};
+  const map::Voxel* cached_voxels_ = nullptr;
+  bool cache_valid_ = false;
+
+  GainStats stats_{};
+};
+
+}  // namespace revisit::explore
