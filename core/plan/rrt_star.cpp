@@ -78,6 +78,7 @@ Status RrtStar::reset(const Vec3f& root_position, float yaw_rad) {
   grid_.clear();
   grid_.insert(tree_.root());
   protected_ = kNoNode;
+  goal_active_ = false;
   return Status::kOk;
 }
 
@@ -254,6 +255,7 @@ Status RrtStar::reroot(NodeIndex new_root, NodeIndex branch_end, NodeIndex* kept
   if (!tree_.initialised()) return Status::kNotInitialised;
   const Status s = tree_.keep_branch(new_root, branch_end);
   if (s != Status::kOk) return s;
+  goal_active_ = false;
   NodeIndex last = tree_.root();
   for (NodeIndex c = tree_.node(last).first_child; c != kNoNode; c = tree_.node(c).first_child) {
     if (!edge_free(tree_.node(last).position, tree_.node(c).position)) {
@@ -280,8 +282,8 @@ NodeIndex RrtStar::best_node_near(const Vec3f& goal, float tolerance_m) const {
   return best;
 }
 
-Status RrtStar::find_path(const GoalQuery& q, Rng& rng, NodeIndex* reached) {
-  if (reached != nullptr) *reached = kNoNode;
+Status RrtStar::begin_goal_search(const GoalQuery& q) {
+  goal_active_ = false;
   if (!tree_.initialised() || tree_.root() == kNoNode) return Status::kNotInitialised;
   if (!is_finite(q.goal) || !positive_finite(q.tolerance_m) || !(q.goal_bias >= 0.0f) ||
       !(q.goal_bias <= 1.0f) || !(q.sampling_margin_m >= 0.0f) ||
@@ -293,29 +295,56 @@ Status RrtStar::find_path(const GoalQuery& q, Rng& rng, NodeIndex* reached) {
   const Vec3f m{q.sampling_margin_m, q.sampling_margin_m, q.sampling_margin_m};
   const Aabb around{{std::min(r.x, q.goal.x), std::min(r.y, q.goal.y), std::min(r.z, q.goal.z)},
                     {std::max(r.x, q.goal.x), std::max(r.y, q.goal.y), std::max(r.z, q.goal.z)}};
-  const Aabb box = intersect({around.min - m, around.max + m}, config_.bounds);
+  goal_box_ = intersect({around.min - m, around.max + m}, config_.bounds);
+  goal_query_ = q;
+  goal_best_ = best_node_near(q.goal, q.tolerance_m);
+  if (goal_best_ != kNoNode) protected_ = goal_best_;
+  goal_steps_ = 0;
+  goal_active_ = true;
+  return Status::kOk;
+}
 
-  NodeIndex best = best_node_near(q.goal, q.tolerance_m);
-  const float tol2 = q.tolerance_m * q.tolerance_m;
-  if (best == kNoNode || !q.stop_at_first) {
-    if (best != kNoNode) protected_ = best;
-    for (std::uint32_t it = 0; it < q.max_iterations; ++it) {
-      NodeIndex added = kNoNode;
-      if (iterate_in(box, &q.goal, q.goal_bias, rng, &added) != Status::kOk) break;
-      if (added == kNoNode || squared_norm(tree_.node(added).position - q.goal) > tol2) continue;
-      if (best == kNoNode || !tree_.live(best) ||
-          tree_.node(added).cost_m < tree_.node(best).cost_m) {
-        best = added;
-        protected_ = best;
-      }
-      if (q.stop_at_first) break;
-    }
-    best = best_node_near(q.goal, q.tolerance_m);
+Status RrtStar::goal_search_step(Rng& rng, NodeIndex* added) {
+  if (added != nullptr) *added = kNoNode;
+  if (!goal_active_) return Status::kWrongState;
+  const bool reached = goal_best_ != kNoNode && tree_.live(goal_best_);
+  if (goal_steps_ >= goal_query_.max_iterations || (reached && goal_query_.stop_at_first)) {
+    return Status::kNotFound;
   }
+  ++goal_steps_;
+  NodeIndex id = kNoNode;
+  // Once the goal is reached, sampling it again would only add duplicates.
+  const Status s =
+      iterate_in(goal_box_, reached ? nullptr : &goal_query_.goal, goal_query_.goal_bias, rng, &id);
+  if (added != nullptr) *added = id;
+  if (s != Status::kOk) return s;
+  const float tol2 = goal_query_.tolerance_m * goal_query_.tolerance_m;
+  if (id != kNoNode && squared_norm(tree_.node(id).position - goal_query_.goal) <= tol2 &&
+      (!reached || tree_.node(id).cost_m < tree_.node(goal_best_).cost_m)) {
+    goal_best_ = id;
+    protected_ = id;
+  }
+  return Status::kOk;
+}
+
+Status RrtStar::finish_goal_search(NodeIndex* reached) {
+  if (reached != nullptr) *reached = kNoNode;
+  if (!goal_active_) return Status::kWrongState;
+  goal_active_ = false;
+  const NodeIndex best = best_node_near(goal_query_.goal, goal_query_.tolerance_m);
   if (best == kNoNode) return Status::kNotFound;
   protected_ = best;
   if (reached != nullptr) *reached = best;
   return Status::kOk;
+}
+
+Status RrtStar::find_path(const GoalQuery& q, Rng& rng, NodeIndex* reached) {
+  if (reached != nullptr) *reached = kNoNode;
+  const Status s = begin_goal_search(q);
+  if (s != Status::kOk) return s;
+  while (goal_search_step(rng) == Status::kOk) {
+  }
+  return finish_goal_search(reached);
 }
 
 Status RrtStar::set_protected(NodeIndex node) {

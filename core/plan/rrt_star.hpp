@@ -51,7 +51,14 @@ class RrtStar {
 
   // Goal-biased search from the current tree (grows it, keeps what exists). kOk with the
   // cheapest node within tolerance of the goal in *reached, or kNotFound after max_iterations.
+  // The goal is sampled (with probability goal_bias) only until some node reaches it.
   Status find_path(const GoalQuery& query, Rng& rng, NodeIndex* reached);
+  // The same search one iteration at a time (so a caller can spread it over control cycles):
+  // begin, then up to max_iterations steps (step says kNotFound once they are spent, or when
+  // stop_at_first and the goal was reached), then finish for the result (O(slots)).
+  Status begin_goal_search(const GoalQuery& query);
+  Status goal_search_step(Rng& rng, NodeIndex* added = nullptr);
+  Status finish_goal_search(NodeIndex* reached);
   // Cheapest live node within tolerance_m of goal, or kNoNode (O(slots)).
   NodeIndex best_node_near(const Vec3f& goal, float tolerance_m) const;
 
@@ -99,6 +106,12 @@ class RrtStar {
   std::uint16_t* order_ = nullptr;
   NodeIndex protected_ = kNoNode;
   PlannerStats stats_;
+  // Goal search in progress.
+  GoalQuery goal_query_;
+  Aabb goal_box_;
+  NodeIndex goal_best_ = kNoNode;
+  std::uint32_t goal_steps_ = 0;
+  bool goal_active_ = false;
 };
 
 }  // namespace revisit::plan

@@ -467,3 +467,57 @@ TEST(RrtStar, ExplorerDataIsStoredPerNode) {
 
 }  // namespace
 }  // namespace revisit::plan
+
+namespace revisit::plan {
+namespace {
+
+TEST(RrtStar, StepwiseGoalSearchGivesTheSameResultAsFindPath) {
+  Scene a(2000), b(2000);
+  a.add_clutter(50);
+  b.add_clutter(50);
+  a.init();
+  b.init();
+  GoalQuery q;
+  q.goal = {9.0f, 9.0f, 2.0f};
+  q.max_iterations = 1500;
+  q.stop_at_first = false;
+  Rng ra(50), rb(50);
+  NodeIndex whole = kNoNode, stepped = kNoNode;
+  ASSERT_EQ(a.planner.find_path(q, ra, &whole), Status::kOk);
+  ASSERT_EQ(b.planner.begin_goal_search(q), Status::kOk);
+  std::uint32_t steps = 0;
+  while (b.planner.goal_search_step(rb) == Status::kOk) ++steps;
+  ASSERT_EQ(b.planner.finish_goal_search(&stepped), Status::kOk);
+  EXPECT_EQ(steps, q.max_iterations);
+  EXPECT_EQ(whole, stepped);
+  EXPECT_EQ(a.planner.tree().node(whole).cost_m, b.planner.tree().node(stepped).cost_m);
+}
+
+TEST(RrtStar, GoalSearchStepWithoutBeginIsAWrongState) {
+  Scene s(100);
+  s.init();
+  Rng rng(1);
+  EXPECT_EQ(s.planner.goal_search_step(rng), Status::kWrongState);
+  EXPECT_EQ(s.planner.finish_goal_search(nullptr), Status::kWrongState);
+}
+
+TEST(RrtStar, LongerGoalSearchNeverLengthensThePath) {
+  Scene s(4000);
+  s.add_clutter(51);
+  s.init();
+  GoalQuery q;
+  q.goal = {9.0f, 9.0f, 2.0f};
+  q.max_iterations = 3000;
+  Rng rng(51);
+  NodeIndex first = kNoNode;
+  ASSERT_EQ(s.planner.find_path(q, rng, &first), Status::kOk);
+  const float first_cost = s.planner.tree().node(first).cost_m;
+  q.stop_at_first = false;
+  q.max_iterations = 2000;
+  NodeIndex better = kNoNode;
+  ASSERT_EQ(s.planner.find_path(q, rng, &better), Status::kOk);
+  EXPECT_LE(s.planner.tree().node(better).cost_m, first_cost);
+}
+
+}  // namespace
+}  // namespace revisit::plan
