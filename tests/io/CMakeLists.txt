@@ -7,3 +7,9 @@ endif()
 revisit_add_gtest(test_cli_flags SOURCES test_flags.cpp test_progress.cpp LIBS revisit_cli_support)
 revisit_add_gtest(test_octomap_io SOURCES test_scan_graph.cpp test_map_export.cpp
                   LIBS revisit_octomap_io)
+
+if(TARGET revisit)
+  revisit_add_gtest(test_cli_insert SOURCES test_cli_insert.cpp LIBS revisit_octomap_io)
+  target_compile_definitions(test_cli_insert PRIVATE REVISIT_CLI_PATH="$<TARGET_FILE:revisit>")
+  add_dependencies(test_cli_insert revisit)
+endif()

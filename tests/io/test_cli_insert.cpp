@@ -1,0 +1,132 @@
+// End-to-end checks of `revisit insert` and the CLI conventions (exit codes, one-line errors,
+// created folders, the "wrote" summary), running the real executable.
+#include <gtest/gtest.h>
+#include <octomap/OcTree.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "graph_fixture.hpp"
+
+#ifndef REVISIT_CLI_PATH
+#error "REVISIT_CLI_PATH must name the revisit executable"
+#endif
+
+namespace revisit::io {
+namespace {
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Outcome run_cli(const std::string& args) {
+  const std::string command = std::string("'") + REVISIT_CLI_PATH + "' " + args + " 2>&1";
+  Outcome o;
+  std::FILE* pipe = ::popen(command.c_str(), "r");
+  if (pipe == nullptr) return o;
+  std::array<char, 4096> buffer;
+  std::size_t got = 0;
+  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    o.out.append(buffer.data(), got);
+  const int status = ::pclose(pipe);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return o;
+}
+
+class CliInsert : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("revisit_cli_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    graph_ = (dir_ / "small.graph").string();
+    const std::vector<std::uint8_t> bytes = test::small_graph_bytes(3);
+    std::ofstream(graph_, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()),
+               static_cast<std::streamsize>(bytes.size()));
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::filesystem::path dir_;
+  std::string graph_;
+};
+
+TEST_F(CliInsert, HelpListsEveryCommandAndExitsZero) {
+  const Outcome o = run_cli("--help");
+  EXPECT_EQ(o.exit_code, 0);
+  EXPECT_NE(o.out.find("insert"), std::string::npos);
+}
+
+TEST_F(CliInsert, CommandHelpListsEveryFlagWithItsDefault) {
+  const Outcome o = run_cli("insert --help");
+  EXPECT_EQ(o.exit_code, 0);
+  for (const char* flag :
+       {"--graph", "--res", "--max-range", "--preset default|fast", "(default: default)",
+        "--max-blocks", "--out", "--export-bt", "--export-ply"}) {
+    EXPECT_NE(o.out.find(flag), std::string::npos) << flag;
+  }
+}
+
+TEST_F(CliInsert, IntegratesAGraphAndWritesExportsIntoNewFolders) {
+  const std::string bt = (dir_ / "new" / "map.bt").string();
+  const std::string ply = (dir_ / "other" / "occupied.ply").string();
+  const Outcome o = run_cli("insert --graph " + graph_ + " --res 0.1 --max-range 5 --export-bt " +
+                            bt + " --export-ply " + ply);
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  EXPECT_NE(o.out.find("3 scans, 9 points"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("scans/s"), std::string::npos);
+  EXPECT_NE(o.out.find("known voxels:"), std::string::npos);
+  EXPECT_NE(o.out.find("memory:"), std::string::npos);
+  EXPECT_NE(o.out.find("wrote " + bt), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("wrote " + ply), std::string::npos) << o.out;
+  octomap::OcTree tree(0.1);
+  EXPECT_TRUE(tree.readBinary(bt));
+  EXPECT_GT(tree.getNumLeafNodes(), 0u);
+  EXPECT_TRUE(std::filesystem::exists(ply));
+}
+
+TEST_F(CliInsert, BadFlagValuesExitTwoWithOneLineNamingTheFlag) {
+  for (const std::string& args :
+       {std::string("insert --graph g --res abc --max-range 5"),
+        std::string("insert --graph g --res 0.1 --max-range nan"),
+        std::string("insert --graph g --res 0.1 --max-range 5 --preset slow"),
+        std::string("insert --graph g --res 0.1 --max-range 5 --bogus 1"),
+        std::string("insert --graph g --res 0.1 --max-range"),
+        std::string("insert --graph g --max-range 5")}) {
+    const Outcome o = run_cli(args);
+    EXPECT_EQ(o.exit_code, 2) << args << ": " << o.out;
+    EXPECT_EQ(std::count(o.out.begin(), o.out.end(), '\n'), 1) << args << ": " << o.out;
+    EXPECT_NE(o.out.find("--"), std::string::npos) << args;
+  }
+}
+
+TEST_F(CliInsert, UnknownCommandExitsTwo) { EXPECT_EQ(run_cli("frobnicate").exit_code, 2); }
+
+TEST_F(CliInsert, CorruptGraphFailsWithTheByteOffset) {
+  std::vector<std::uint8_t> bytes = test::small_graph_bytes(3);
+  test::put_u32(bytes, 4, 0x7FFFFFFFu);
+  std::ofstream(graph_, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
+  const Outcome o = run_cli("insert --graph " + graph_ + " --res 0.1 --max-range 5");
+  EXPECT_EQ(o.exit_code, 1) << o.out;
+  EXPECT_NE(o.out.find("byte 4: node 0: point count 2147483647"), std::string::npos) << o.out;
+}
+
+TEST_F(CliInsert, FullBlockPoolIsReportedAndFails) {
+  const Outcome o =
+      run_cli("insert --graph " + graph_ + " --res 0.01 --max-range 5 --max-blocks 1");
+  EXPECT_EQ(o.exit_code, 1) << o.out;
+  EXPECT_NE(o.out.find("block pool is full"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("--max-blocks"), std::string::npos) << o.out;
+}
+
+}  // namespace
+}  // namespace revisit::io
