@@ -235,3 +235,28 @@ TEST(DepthCamera, SameSeedSameScanDifferentSeedDifferentScan) {
 
 }  // namespace
 }  // namespace revisit::sim
+
+namespace revisit::sim {
+namespace {
+
+TEST(DepthCamera, RegionOfInterestKeepsTheFullCamerasRaysInsideIt) {
+  const World w = plane_world(3);
+  DepthCameraConfig full_config;
+  DepthCameraConfig crop_config;
+  crop_config.roi_max_tan_h = 0.3;
+  crop_config.roi_max_tan_v = 0.2;
+  DepthCamera full(w, full_config);
+  DepthCamera crop(w, crop_config);
+  std::vector<Eigen::Vector3d> expected;
+  for (const Eigen::Vector3d& d : full.ray_directions()) {
+    if (std::fabs(d.y() / d.x()) <= 0.3 && std::fabs(d.z() / d.x()) <= 0.2) expected.push_back(d);
+  }
+  ASSERT_FALSE(expected.empty());
+  ASSERT_EQ(crop.ray_directions().size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_LT((crop.ray_directions()[i] - expected[i]).norm(), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace revisit::sim

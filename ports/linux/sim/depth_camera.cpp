@@ -34,6 +34,7 @@ DepthCamera::DepthCamera(const World& world, const DepthCameraConfig& config,
     for (std::uint32_t u = 0; u < config.width_px; ++u) {
       const double left = th * (1.0 - 2.0 * (u + 0.5) / w);
       const double up = tv * (1.0 - 2.0 * (v + 0.5) / h);
+      if (std::fabs(left) > config.roi_max_tan_h || std::fabs(up) > config.roi_max_tan_v) continue;
       rays_.push_back(Eigen::Vector3d(1.0, left, up).normalized());
     }
   }

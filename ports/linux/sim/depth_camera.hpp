@@ -29,6 +29,11 @@ struct DepthCameraConfig {
   // Optional per-scan yaw error of the true pose, sigma in degrees (not a ratio: an angle).
   double localisation_yaw_noise_deg = 0.0;
   std::uint64_t noise_seed = 1;
+  // Region of interest: only pixels whose ray has |left/forward| <= roi_max_tan_h and
+  // |up/forward| <= roi_max_tan_v are cast (infinity = the whole image). The pixel grid and pitch
+  // stay those of the full image, so a crop sees exactly what the full camera sees there.
+  double roi_max_tan_h = __builtin_inf();
+  double roi_max_tan_v = __builtin_inf();
 };
 
 // What actually happened in the last scan (for tests and experiment diagnostics).
@@ -59,7 +64,8 @@ class DepthCamera final : public hal::DepthSensor {
 
   const DepthCameraConfig& config() const { return config_; }
   const ScanTruth& last_truth() const { return truth_; }
-  // Unit ray directions in the sensor frame (x forward, y left, z up), row-major.
+  // Unit ray directions in the sensor frame (x forward, y left, z up), row-major over the
+  // pixels inside the region of interest (all pixels by default).
   const std::vector<Eigen::Vector3d>& ray_directions() const { return rays_; }
 
  private:
