@@ -1,0 +1,200 @@
+#include "core/explore/explorer.hpp"
+
+#include <cmath>
+
+namespace revisit::explore {
+namespace {
+constexpr std::size_t kPad = 16;
+}
+
+std::size_t Explorer::required_bytes(const ExplorerConfig& c, float resolution_m) {
+  const std::size_t gain = GainEvaluator::required_bytes(c.gain, resolution_m);
+  if (gain == 0 || !plan::RrtStar::config_valid(c.planner)) return 0;
+  return plan::RrtStar::required_bytes(c.planner) + gain +
+         2 * sizeof(plan::NodeIndex) * c.planner.capacity +
+         sizeof(plan::Vec3f) * c.blacklist_capacity + 3 * kPad;
+}
+
+Status Explorer::init(const ExplorerConfig& config, float resolution_m, MemoryArena& arena,
+                      plan::EdgeChecker* checker, const VoxelSource* map) {
+  if (checker == nullptr || map == nullptr || config.nodes_per_replan < 2 ||
+      config.nodes_per_replan > config.planner.capacity || !(config.lambda >= 0.0f) ||
+      !std::isfinite(config.min_score) || !(config.blacklist_radius_m >= 0.0f) ||
+      map->resolution_m() != resolution_m) {
+    return Status::kInvalidArgument;
+  }
+  if (required_bytes(config, resolution_m) == 0) return Status::kInvalidArgument;
+  if (arena.remaining() < required_bytes(config, resolution_m)) return Status::kCapacity;
+  Status s = planner_.init(config.planner, arena, checker);
+  if (s != Status::kOk) return s;
+  s = gain_.init(config.gain, resolution_m, arena);
+  if (s != Status::kOk) return s;
+  order_ = arena.take_array<plan::NodeIndex>(config.planner.capacity);
+  branch_ = arena.take_array<plan::NodeIndex>(config.planner.capacity);
+  blacklist_ =
+      arena.take_array<plan::Vec3f>(config.blacklist_capacity == 0 ? 1 : config.blacklist_capacity);
+  if (order_ == nullptr || branch_ == nullptr || blacklist_ == nullptr) return Status::kCapacity;
+  config_ = config;
+  checker_ = checker;
+  map_ = map;
+  begin_session();
+  stats_ = ExplorerStats{};
+  return Status::kOk;
+}
+
+void Explorer::begin_session() {
+  blacklist_count_ = 0;
+  keep_branch_ = false;
+  target_ = plan::kNoNode;
+  best_ = plan::kNoNode;
+}
+
+void Explorer::arrived() { keep_branch_ = target_ != plan::kNoNode; }
+
+void Explorer::abandon() {
+  keep_branch_ = false;
+  target_ = plan::kNoNode;
+  best_ = plan::kNoNode;
+}
+
+Status Explorer::blacklist(const plan::Vec3f& p) {
+  if (!plan::is_finite(p)) return Status::kInvalidArgument;
+  if (blacklist_count_ >= config_.blacklist_capacity) {
+    ++stats_.blacklist_full;
+    return Status::kCapacity;
+  }
+  blacklist_[blacklist_count_++] = p;
+  ++stats_.blacklisted;
+  return Status::kOk;
+}
+
+bool Explorer::blacklisted(const plan::Vec3f& p) const {
+  const float r2 = config_.blacklist_radius_m * config_.blacklist_radius_m;
+  for (std::uint32_t i = 0; i < blacklist_count_; ++i) {
+    if (plan::squared_norm(p - blacklist_[i]) <= r2) return true;
+  }
+  return false;
+}
+
+Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, ReplanResult* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = ReplanResult{};
+  if (order_ == nullptr) return Status::kNotInitialised;
+  ++stats_.replans;
+  bool kept = false;
+  if (keep_branch_ && planner_.tree().live(target_) && planner_.tree().live(best_) &&
+      planner_.tree().is_ancestor(target_, best_)) {
+    plan::NodeIndex kept_end = plan::kNoNode;
+    if (planner_.reroot(target_, best_, &kept_end) == Status::kOk) {
+      kept = true;
+      ++stats_.rerooted;
+    }
+  }
+  keep_branch_ = false;
+  target_ = plan::kNoNode;
+  best_ = plan::kNoNode;
+  if (!kept) {
+    const Status s = planner_.reset(position, yaw_rad);
+    if (s != Status::kOk) return s;
+    ++stats_.fresh_trees;
+  }
+  out->kept_nodes = kept ? planner_.tree().size() : 0u;
+  planner_.grow_to(rng, config_.nodes_per_replan, config_.max_iterations_per_replan);
+
+  // Gains of every node on the current map (the kept branch too: the map changed under it).
+  const plan::NodeTree& tree = planner_.tree();
+  for (std::uint32_t s = 0; s < tree.slot_count(); ++s) {
+    const plan::NodeIndex i = static_cast<plan::NodeIndex>(s);
+    if (!tree.live(i)) continue;
+    float g = 0.0f;
+    float yaw = tree.node(i).yaw_rad;
+    if (i != tree.root() && !blacklisted(tree.node(i).position)) {
+      GainResult r;
+      if (gain_.evaluate(*map_, tree.node(i).position, &r) == Status::kOk) {
+        g = r.gain;
+        yaw = r.yaw_rad;
+      }
+      ++out->gains_evaluated;
+    }
+    planner_.set_gain(i, g);
+    planner_.set_yaw(i, yaw);
+  }
+  stats_.gains_evaluated += out->gains_evaluated;
+  score_tree(out);
+  out->nodes = tree.size();
+  if (out->best == plan::kNoNode || !(out->best_score > config_.min_score)) {
+    ++stats_.no_gain;
+    out->best = plan::kNoNode;
+    return Status::kNotFound;
+  }
+  const std::uint32_t n = planner_.branch(out->best, branch_, config_.planner.capacity);
+  if (n < 2) return Status::kNotFound;
+  out->target = branch_[1];
+  out->target_position = tree.node(out->target).position;
+  out->target_yaw_rad = tree.node(out->target).yaw_rad;
+  out->best_gain = tree.node(out->best).gain;
+  target_ = out->target;
+  best_ = out->best;
+  planner_.set_protected(best_);
+  return Status::kOk;
+}
+
+// Scores in breadth-first order, so that a parent is always scored before its children.
+void Explorer::score_tree(ReplanResult* out) {
+  const plan::NodeTree& tree = planner_.tree();
+  std::uint32_t head = 0;
+  std::uint32_t tail = 0;
+  const plan::NodeIndex root = tree.root();
+  planner_.set_score(root, 0.0f);
+  order_[tail++] = root;
+  float best_score = 0.0f;
+  plan::NodeIndex best = plan::kNoNode;
+  while (head < tail) {
+    const plan::NodeIndex p = order_[head++];
+    const float sp = tree.node(p).score;
+    for (plan::NodeIndex c = tree.node(p).first_child; c != plan::kNoNode;
+         c = tree.node(c).next_sibling) {
+      const plan::Node& node = tree.node(c);
+      const float s = sp + node.gain * std::exp(-config_.lambda * node.edge_m);
+      planner_.set_score(c, s);
+      if (best == plan::kNoNode || s > best_score) {
+        best_score = s;
+        best = c;
+      }
+      if (tail < config_.planner.capacity) order_[tail++] = c;
+    }
+  }
+  out->best = best;
+  out->best_score = best_score;
+}
+
+Status Explorer::plan_home(const plan::Vec3f& position, const plan::Vec3f& home, Rng& rng,
+                           plan::Vec3f* waypoints, std::uint32_t capacity, std::uint32_t* count) {
+  if (count != nullptr) *count = 0;
+  if (waypoints == nullptr || count == nullptr) return Status::kInvalidArgument;
+  ++stats_.home_searches;
+  abandon();
+  Status s = planner_.reset(position, 0.0f);
+  if (s != Status::kOk) return s;
+  plan::GoalQuery q = config_.home_query;
+  q.goal = home;
+  plan::NodeIndex reached = plan::kNoNode;
+  s = planner_.find_path(q, rng, &reached);
+  if (s != Status::kOk || reached == plan::kNoNode) {
+    ++stats_.home_not_found;
+    return Status::kNotFound;
+  }
+  const std::uint32_t n = planner_.branch(reached, branch_, config_.planner.capacity);
+  if (n == 0) return Status::kNotFound;
+  const plan::Vec3f last = planner_.tree().node(reached).position;
+  const bool exact_home = last != home && checker_->edge_free(last, home);
+  const std::uint32_t needed = (n - 1) + (exact_home ? 1u : 0u);
+  if (needed > capacity) return Status::kCapacity;
+  std::uint32_t k = 0;
+  for (std::uint32_t i = 1; i < n; ++i) waypoints[k++] = planner_.tree().node(branch_[i]).position;
+  if (exact_home) waypoints[k++] = home;
+  *count = k;
+  return Status::kOk;
+}
+
+}  // namespace revisit::explore

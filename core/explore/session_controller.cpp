@@ -1,0 +1,372 @@
+#include "core/explore/session_controller.hpp"
+
+#include <cmath>
+
+namespace revisit::explore {
+namespace {
+
+constexpr std::size_t kPad = 16;
+constexpr float kPi = 3.14159265358979f;
+constexpr float kTwoPi = 6.28318530717959f;
+
+static_assert(sizeof(hal::Vec3f) == 3 * sizeof(float), "scan points are packed x, y, z floats");
+
+plan::Vec3f to_plan(const hal::Vec3f& v) { return {v.x, v.y, v.z}; }
+hal::Vec3f to_hal(const plan::Vec3f& v) { return {v.x, v.y, v.z}; }
+
+float wrap_pi(float a) {
+  while (a > kPi) a -= kTwoPi;
+  while (a <= -kPi) a += kTwoPi;
+  return a;
+}
+
+float seconds(std::uint64_t from_us, std::uint64_t to_us) {
+  return to_us >= from_us ? hal::seconds_between(from_us, to_us) : 0.0f;
+}
+
+}  // namespace
+
+const char* session_state_name(SessionState s) {
+  switch (s) {
+    case SessionState::kIdle:
+      return "idle";
+    case SessionState::kSpinning:
+      return "spinning";
+    case SessionState::kExploring:
+      return "exploring";
+    case SessionState::kFlyingToTarget:
+      return "flying to target";
+    case SessionState::kPlanningHome:
+      return "planning home";
+    case SessionState::kReturning:
+      return "returning";
+    case SessionState::kDone:
+      return "done";
+    case SessionState::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+std::size_t SessionController::required_bytes(const SessionConfig& c, std::size_t max_points) {
+  return sizeof(hal::Vec3f) * max_points + sizeof(plan::Vec3f) * (c.path_capacity + 1u) +
+         sizeof(plan::Vec3f) * c.trail_capacity + 3 * kPad;
+}
+
+Status SessionController::init(const SessionConfig& config, const Hal& hal, map::DynamicMap* map,
+                               Explorer* explorer, MemoryArena& arena) {
+  if (hal.sensor == nullptr || hal.pose == nullptr || hal.motion == nullptr ||
+      hal.clock == nullptr || map == nullptr || explorer == nullptr) {
+    return Status::kInvalidArgument;
+  }
+  if (config.path_capacity < 1 || config.trail_capacity < 2 || !(config.scan_period_s >= 0.0f) ||
+      !(config.budget_s >= 0.0f) || !(config.budget_m >= 0.0f) ||
+      !(config.target_timeout_s > 0.0f) || !(config.waypoint_timeout_s > 0.0f) ||
+      !(config.home_tolerance_m > 0.0f) || config.max_target_attempts < 1 ||
+      config.home_search_attempts < 1 || config.max_replans < 1) {
+    return Status::kInvalidArgument;
+  }
+  const std::size_t max_points = hal.sensor->info().max_points();
+  if (max_points == 0) return Status::kInvalidArgument;
+  scan_points_ = arena.take_array<hal::Vec3f>(max_points);
+  path_ = arena.take_array<plan::Vec3f>(config.path_capacity + 1u);
+  trail_ = arena.take_array<plan::Vec3f>(config.trail_capacity);
+  if (scan_points_ == nullptr || path_ == nullptr || trail_ == nullptr) return Status::kCapacity;
+  scan_capacity_ = max_points;
+  config_ = config;
+  hal_ = hal;
+  map_ = map;
+  explorer_ = explorer;
+  state_ = SessionState::kIdle;
+  return Status::kOk;
+}
+
+void SessionController::log(hal::LogLevel level, const char* message) {
+  if (hal_.log != nullptr) hal_.log->write(level, message);
+}
+
+Status SessionController::begin_session() {
+  if (map_ == nullptr) return Status::kNotInitialised;
+  if (in_session() || map_->in_session()) return Status::kWrongState;
+  hal::Pose pose;
+  if (hal_.pose->pose(&pose, nullptr) != Status::kOk) return Status::kWrongState;
+  const plan::Vec3f p = to_plan(pose.position);
+  if (plan::distance(p, to_plan(config_.home.position)) > config_.home_tolerance_m) {
+    return Status::kWrongState;
+  }
+  const Status s = map_->begin_session();
+  if (s != Status::kOk) return s;
+  explorer_->begin_session();
+  stats_ = SessionStats{};
+  stats_.session = map_->current_session();
+  last_replan_ = ReplanResult{};
+  session_start_us_ = hal_.clock->now_us();
+  scanned_ = false;
+  last_position_ = p;
+  trail_count_ = 0;
+  push_trail(p);
+  path_count_ = 0;
+  path_index_ = 0;
+  failed_attempts_ = 0;
+  home_attempts_ = 0;
+  spin_index_ = 0;
+  spun_ = false;
+  returning_ = false;
+  state_ = SessionState::kExploring;
+  log(hal::LogLevel::kInfo, "session begins");
+  return Status::kOk;
+}
+
+bool SessionController::scan_if_due(std::uint64_t now_us) {
+  if (scanned_ && seconds(last_scan_us_, now_us) < config_.scan_period_s) return false;
+  scanned_ = true;
+  last_scan_us_ = now_us;
+  hal::Scan scan;
+  Status s = hal_.sensor->capture(scan_points_, scan_capacity_, &scan);
+  ++stats_.scans;
+  if (s != Status::kOk && s != Status::kCapacity) {
+    ++stats_.scan_errors;
+    return false;
+  }
+  const float origin[3] = {scan.origin.x, scan.origin.y, scan.origin.z};
+  s = map_->insert_scan(origin, reinterpret_cast<const float*>(scan_points_), scan.count,
+                        scan.max_range_m);
+  if (s != Status::kOk) ++stats_.scan_errors;
+  return true;
+}
+
+bool SessionController::budget_spent(std::uint64_t now_us) const {
+  if (config_.budget_s > 0.0f && seconds(session_start_us_, now_us) >= config_.budget_s) {
+    return true;
+  }
+  return config_.budget_m > 0.0f && stats_.distance_m >= config_.budget_m;
+}
+
+void SessionController::push_trail(const plan::Vec3f& p) {
+  if (trail_count_ > 0 && trail_[trail_count_ - 1] == p) return;
+  if (trail_count_ < config_.trail_capacity) {
+    trail_[trail_count_++] = p;
+  } else {
+    stats_.trail_full = true;
+  }
+}
+
+SessionState SessionController::step(Rng& rng) {
+  if (!in_session()) return state_;
+  const std::uint64_t now = hal_.clock->now_us();
+  hal::Pose pose;
+  if (hal_.pose->pose(&pose, nullptr) != Status::kOk) return state_;
+  const plan::Vec3f p = to_plan(pose.position);
+  stats_.distance_m += plan::distance(p, last_position_);
+  last_position_ = p;
+  scan_if_due(now);
+
+  switch (state_) {
+    case SessionState::kSpinning: {
+      if (hal_.motion->progress().reached) {
+        if (++spin_index_ >= config_.spin_steps) {
+          state_ = SessionState::kExploring;
+        } else {
+          spin_yaw_ = wrap_pi(spin_yaw_ + kTwoPi / static_cast<float>(config_.spin_steps));
+          hal_.motion->command(hal::Pose{pose.position, spin_yaw_});
+        }
+      }
+      break;
+    }
+    case SessionState::kExploring:
+      if (budget_spent(now)) {
+        start_return(pose, now);
+      } else if (stats_.replans >= config_.max_replans) {
+        stats_.hit_replan_limit = true;
+        start_return(pose, now);
+      } else if (stats_.trail_full) {
+        start_return(pose, now);
+      } else {
+        replan(pose, now, rng);
+      }
+      break;
+    case SessionState::kFlyingToTarget:
+      fly_to_target(pose, now);
+      break;
+    case SessionState::kPlanningHome:
+      plan_home(pose, now, rng);
+      break;
+    case SessionState::kReturning:
+      follow_path(pose, now);
+      break;
+    default:
+      break;
+  }
+  return state_;
+}
+
+void SessionController::replan(const hal::Pose& pose, std::uint64_t now_us, Rng& rng) {
+  const std::uint64_t t0 = hal_.cpu_clock != nullptr ? hal_.cpu_clock->now_us() : 0u;
+  ReplanResult r;
+  const Status s = explorer_->replan(to_plan(pose.position), pose.yaw_rad, rng, &r);
+  if (hal_.cpu_clock != nullptr) {
+    const std::uint64_t dt = hal_.cpu_clock->now_us() - t0;
+    stats_.last_replan_us = dt > 0xFFFFFFFFu ? 0xFFFFFFFFu : static_cast<std::uint32_t>(dt);
+    if (stats_.last_replan_us > stats_.max_replan_us) stats_.max_replan_us = stats_.last_replan_us;
+  }
+  ++stats_.replans;
+  last_replan_ = r;
+  if (s == Status::kOk) {
+    target_ = r.target_position;
+    target_yaw_ = r.target_yaw_rad;
+    push_trail(to_plan(pose.position));
+    if (hal_.motion->command(hal::Pose{to_hal(target_), target_yaw_}) != Status::kOk) {
+      explorer_->abandon();
+      start_return(pose, now_us);
+      return;
+    }
+    leg_start_us_ = now_us;
+    state_ = SessionState::kFlyingToTarget;
+    return;
+  }
+  if (s == Status::kNotFound && r.nodes <= 1 && !spun_ && config_.spin_steps > 0) {
+    // Nothing to grow into: look around once, then try again.
+    spun_ = true;
+    ++stats_.spins;
+    spin_index_ = 0;
+    spin_yaw_ = wrap_pi(pose.yaw_rad + kTwoPi / static_cast<float>(config_.spin_steps));
+    hal_.motion->command(hal::Pose{pose.position, spin_yaw_});
+    state_ = SessionState::kSpinning;
+    return;
+  }
+  if (s == Status::kNotFound) {
+    stats_.ended_no_gain = true;
+    log(hal::LogLevel::kInfo, "no positive gain left: returning home early");
+  } else {
+    log(hal::LogLevel::kWarn, "replan failed: returning home");
+  }
+  start_return(pose, now_us);
+}
+
+void SessionController::fly_to_target(const hal::Pose& pose, std::uint64_t now_us) {
+  const hal::MotionProgress progress = hal_.motion->progress();
+  if (progress.reached) {
+    ++stats_.targets_reached;
+    push_trail(to_plan(pose.position));
+    explorer_->arrived();
+    failed_attempts_ = 0;
+    state_ = SessionState::kExploring;
+    return;
+  }
+  if (seconds(leg_start_us_, now_us) <= config_.target_timeout_s) return;
+  // Not reached in time: stop where we are (the flown line stays on the trail).
+  hal_.motion->stop();
+  push_trail(to_plan(pose.position));
+  ++stats_.targets_abandoned;
+  explorer_->abandon();
+  const float r = explorer_->config().blacklist_radius_m;
+  if (failed_attempts_ > 0 && plan::distance(failed_target_, target_) <= r) {
+    ++failed_attempts_;
+  } else {
+    failed_attempts_ = 1;
+    failed_target_ = target_;
+  }
+  if (failed_attempts_ >= config_.max_target_attempts) {
+    if (explorer_->blacklist(target_) == Status::kOk) ++stats_.blacklisted;
+    failed_attempts_ = 0;
+    log(hal::LogLevel::kWarn, "target blacklisted");
+  }
+  state_ = SessionState::kExploring;
+}
+
+void SessionController::start_return(const hal::Pose&, std::uint64_t now_us) {
+  if (!returning_) {
+    returning_ = true;
+    stats_.explore_s = seconds(session_start_us_, now_us);
+  }
+  home_attempts_ = 0;
+  state_ = SessionState::kPlanningHome;
+}
+
+void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, Rng& rng) {
+  const plan::Vec3f p = to_plan(pose.position);
+  const plan::Vec3f home = to_plan(config_.home.position);
+  if (plan::distance(p, home) <= config_.home_tolerance_m) {
+    finish(SessionState::kDone, now_us);
+    return;
+  }
+  ++home_attempts_;
+  ++stats_.home_searches;
+  std::uint32_t count = 0;
+  const Status s = explorer_->plan_home(p, home, rng, path_, config_.path_capacity, &count);
+  if (s == Status::kOk && count > 0) {
+    path_count_ = count;
+    path_index_ = 0;
+    stats_.used_trail = false;
+    command_waypoint(pose, now_us);
+    state_ = SessionState::kReturning;
+    return;
+  }
+  if (home_attempts_ < config_.home_search_attempts) return;  // try again next cycle
+  // Fall back on the flown trail, backwards (every leg of it was flown, so it is free).
+  log(hal::LogLevel::kWarn, "no path home found: flying the trail back");
+  push_trail(p);
+  path_count_ = 0;
+  for (std::uint32_t i = trail_count_; i-- > 0 && path_count_ < config_.path_capacity;) {
+    if (i + 1 == trail_count_ && trail_[i] == p) continue;
+    path_[path_count_++] = trail_[i];
+  }
+  if (path_count_ == 0) {
+    finish(SessionState::kFailed, now_us);
+    return;
+  }
+  path_index_ = 0;
+  stats_.used_trail = true;
+  command_waypoint(pose, now_us);
+  state_ = SessionState::kReturning;
+}
+
+void SessionController::command_waypoint(const hal::Pose& pose, std::uint64_t now_us) {
+  const plan::Vec3f w = path_[path_index_];
+  const plan::Vec3f d = w - to_plan(pose.position);
+  // Face the way we fly, so that the camera sees what lies ahead.
+  float yaw = pose.yaw_rad;
+  if (d.x * d.x + d.y * d.y > 0.01f) yaw = std::atan2(d.y, d.x);
+  if (path_index_ + 1 == path_count_) yaw = config_.home.yaw_rad;
+  hal_.motion->command(hal::Pose{to_hal(w), yaw});
+  leg_start_us_ = now_us;
+}
+
+void SessionController::follow_path(const hal::Pose& pose, std::uint64_t now_us) {
+  if (hal_.motion->progress().reached) {
+    ++path_index_;
+    if (path_index_ < path_count_) {
+      command_waypoint(pose, now_us);
+      return;
+    }
+    // End of the path: home, or plan again from here.
+    const plan::Vec3f home = to_plan(config_.home.position);
+    if (plan::distance(to_plan(pose.position), home) <= config_.home_tolerance_m) {
+      finish(SessionState::kDone, now_us);
+    } else {
+      home_attempts_ = 0;
+      state_ = SessionState::kPlanningHome;
+    }
+    return;
+  }
+  if (seconds(leg_start_us_, now_us) <= config_.waypoint_timeout_s) return;
+  hal_.motion->stop();
+  if (stats_.used_trail) {
+    log(hal::LogLevel::kError, "stuck on the way home");
+    finish(SessionState::kFailed, now_us);
+  } else {
+    state_ = SessionState::kPlanningHome;
+  }
+}
+
+void SessionController::finish(SessionState final_state, std::uint64_t now_us) {
+  stats_.duration_s = seconds(session_start_us_, now_us);
+  if (!returning_) stats_.explore_s = stats_.duration_s;
+  stats_.returned_home = final_state == SessionState::kDone;
+  if (map_->in_session()) map_->end_session();
+  state_ = final_state;
+  log(final_state == SessionState::kDone ? hal::LogLevel::kInfo : hal::LogLevel::kError,
+      final_state == SessionState::kDone ? "session ends at home" : "session ends away from home");
+}
+
+}  // namespace revisit::explore
