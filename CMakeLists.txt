@@ -13,17 +13,21 @@ option(REVISIT_BUILD_BENCH "Benchmarks against OctoMap and OMPL" ON)
 option(REVISIT_BUILD_FUZZ "libFuzzer targets (clang)" OFF)
 option(REVISIT_BUILD_FIRMWARE "ports/cortex-m firmware images" OFF)
 option(REVISIT_LIBCCD_FROM_SOURCE "Build libccd (single precision) from the Debian source package" OFF)
+option(REVISIT_SCENARIO_EQUALITY_TEST "Host: cross-build the scenario and compare host/aarch64/firmware runs" OFF)
 set(REVISIT_LIBCCD_SOURCE_DIR "/opt/revisit-deps/libccd" CACHE PATH "Unpacked libccd Debian source")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(RevisitCompileOptions)
 include(RevisitDependencies)
 
+# Before any add_test (firmware images, the scenario equality test, unit tests).
+enable_testing()
+
 add_subdirectory(core)
 add_subdirectory(hal)
+add_subdirectory(ports/common)
 
 if(REVISIT_BUILD_FIRMWARE)
-  enable_testing()  # firmware images run as ctests in QEMU
   add_subdirectory(ports/cortex-m)
 else()
   add_subdirectory(ports/linux)

@@ -8,7 +8,10 @@ target_include_directories(revisit_eigen SYSTEM INTERFACE ${REVISIT_EIGEN_INCLUD
 target_compile_definitions(revisit_eigen INTERFACE EIGEN_NO_MALLOC EIGEN_DONT_VECTORIZE
   EIGEN_DONT_ALIGN_STATICALLY EIGEN_MAX_STATIC_ALIGN_BYTES=0 EIGEN_NO_IO)
 
-if(REVISIT_LIBCCD_FROM_SOURCE)
+# revisit_add_source_libccd(TARGET): libccd from the Debian source as a static single-precision
+# library. The cross builds use it as revisit::ccd; the host build adds a second copy for the
+# scenario that must compute the same bits as the firmware (ports/common).
+function(revisit_add_source_libccd target)
   if(NOT EXISTS ${REVISIT_LIBCCD_SOURCE_DIR}/src/ccd.c)
     message(FATAL_ERROR "libccd source not found in ${REVISIT_LIBCCD_SOURCE_DIR}: run tools/install-deps")
   endif()
@@ -17,12 +20,16 @@ if(REVISIT_LIBCCD_FROM_SOURCE)
   file(MAKE_DIRECTORY ${_ccd_gen}/ccd)
   file(WRITE ${_ccd_gen}/ccd/config.h "#ifndef __CCD_CONFIG_H__\n#define __CCD_CONFIG_H__\n#define CCD_SINGLE\n#endif\n")
   file(WRITE ${_ccd_gen}/ccd/ccd_export.h "#ifndef CCD_EXPORT_H\n#define CCD_EXPORT_H\n#define CCD_EXPORT\n#endif\n")
-  add_library(revisit_ccd STATIC
+  add_library(${target} STATIC
     ${_ccd}/ccd.c ${_ccd}/mpr.c ${_ccd}/polytope.c ${_ccd}/support.c ${_ccd}/vec3.c)
-  target_include_directories(revisit_ccd SYSTEM PUBLIC ${_ccd_gen} ${_ccd})
-  target_compile_options(revisit_ccd PRIVATE -w -O2)
-  target_compile_definitions(revisit_ccd PUBLIC CCD_STATIC_DEFINE)
-  target_link_libraries(revisit_ccd PUBLIC m)
+  target_include_directories(${target} SYSTEM BEFORE PUBLIC ${_ccd_gen} ${_ccd})
+  target_compile_options(${target} PRIVATE -w -O2)
+  target_compile_definitions(${target} PUBLIC CCD_STATIC_DEFINE)
+  target_link_libraries(${target} PUBLIC m)
+endfunction()
+
+if(REVISIT_LIBCCD_FROM_SOURCE)
+  revisit_add_source_libccd(revisit_ccd)
 else()
   find_path(REVISIT_CCD_INCLUDE_DIR ccd/ccd.h REQUIRED)
   find_library(REVISIT_CCD_LIBRARY ccd REQUIRED)

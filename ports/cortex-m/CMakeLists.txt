@@ -47,6 +47,8 @@ endfunction()
 
 revisit_add_firmware(firmware_smoke SOURCES firmware_smoke.cpp)
 revisit_add_firmware(firmware_hal SOURCES firmware_hal.cpp LIBS revisit_cortexm_hal)
+revisit_add_firmware(firmware_scenario SOURCES firmware_scenario.cpp
+                     LIBS revisit_scenario revisit_cortexm_hal TIMEOUT 300)
 
 # Negative controls for the no-heap link: images that do allocate must fail to link, with the
 # wrapper named in the error. Built by ctest (not by `all`), one at a time in this build tree.
