@@ -73,3 +73,14 @@ add_test(NAME firmware_control_fault_is_reported
          COMMAND ${CMAKE_COMMAND} "-DEMULATOR=${_emulator}" -DELF=$<TARGET_FILE:control_fault>
                  -DEXPECT_STATUS=3 "-DEXPECT_OUTPUT=FAULT UsageFault .*cfsr=02000000"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_run.cmake)
+
+# Footprint and cost report (issue 7): sizes of core, libccd and the scenario as linked into
+# firmware_scenario, the largest symbols, and instructions per inserted point and per replan
+# under qemu-system-arm -icount shift=0 (checked against control_icount's known loop).
+# Written to <build>/footprint-report.txt.
+revisit_add_firmware(control_icount SOURCES control_icount.cpp LIBS revisit_cortexm_hal NO_TEST)
+add_test(NAME firmware_footprint_report
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/footprint_report.sh
+                 $<TARGET_FILE:firmware_scenario> $<TARGET_FILE:control_icount>
+                 ${CMAKE_BINARY_DIR}/footprint-report.txt ${CMAKE_BINARY_DIR})
+set_tests_properties(firmware_footprint_report PROPERTIES TIMEOUT 600)
