@@ -17,11 +17,12 @@ target_link_libraries(revisit_cortexm_runtime PRIVATE revisit_core_flags)
 add_library(revisit_cortexm_hal STATIC semihosting_hal.cpp instruction_counter.cpp)
 target_link_libraries(revisit_cortexm_hal PUBLIC revisit::hal PRIVATE revisit_core_flags)
 
-# revisit_add_firmware(NAME SOURCES a.cpp ... [LIBS x ...] [NO_TEST] [EXCLUDE_FROM_ALL] [TIMEOUT s])
+# revisit_add_firmware(NAME SOURCES a.cpp ... [LIBS x ...] [NO_TEST] [EXCLUDE_FROM_ALL] [NO_CORE]
+#                      [TIMEOUT s])
 # An ELF for mps2-an500 plus (unless NO_TEST) a ctest that boots it in QEMU; the firmware's
 # exit status (semihosting SYS_EXIT_EXTENDED) is the test result.
 function(revisit_add_firmware name)
-  cmake_parse_arguments(ARG "NO_TEST;EXCLUDE_FROM_ALL" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "NO_TEST;EXCLUDE_FROM_ALL;NO_CORE" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
   # Semihosting file paths are relative to QEMU's working directory: one scratch folder each.
   set(workdir ${CMAKE_CURRENT_BINARY_DIR}/run-${name})
   if(ARG_EXCLUDE_FROM_ALL)
@@ -30,8 +31,10 @@ function(revisit_add_firmware name)
     add_executable(${name} ${ARG_SOURCES})
   endif()
   set_target_properties(${name} PROPERTIES SUFFIX .elf LINK_DEPENDS ${REVISIT_FIRMWARE_LINKER_SCRIPT})
-  target_link_libraries(${name} PRIVATE revisit_cortexm_runtime revisit::core revisit_core_flags
-                                        ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE revisit_cortexm_runtime revisit_core_flags ${ARG_LIBS})
+  if(NOT ARG_NO_CORE)
+    target_link_libraries(${name} PRIVATE revisit::core)
+  endif()
   list(TRANSFORM REVISIT_HEAP_SYMBOLS PREPEND "-Wl,--wrap=" OUTPUT_VARIABLE wraps)
   target_link_options(${name} PRIVATE -nostartfiles -T${REVISIT_FIRMWARE_LINKER_SCRIPT}
                       -Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map ${wraps})
@@ -53,8 +56,9 @@ revisit_add_firmware(firmware_scenario SOURCES firmware_scenario.cpp
 # Negative controls for the no-heap link: images that do allocate must fail to link, with the
 # wrapper named in the error. Built by ctest (not by `all`), one at a time in this build tree.
 foreach(control malloc new)
+  # NO_CORE: the test builds only this image and the runtime, never a half-edited core.
   revisit_add_firmware(heap_control_${control} SOURCES heap_control_${control}.cpp NO_TEST
-                       EXCLUDE_FROM_ALL)
+                       EXCLUDE_FROM_ALL NO_CORE)
   add_test(NAME firmware_heap_control_${control}_fails_to_link
            COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target heap_control_${control})
   set_tests_properties(firmware_heap_control_${control}_fails_to_link PROPERTIES

@@ -80,7 +80,10 @@ int main() {
   std::uint32_t crc = 0;
   for (std::uint32_t i = 0; i < 20000; ++i) crc = revisit::crc32(&i, sizeof i, crc);
   const std::uint64_t c1 = revisit::cortexm::InstructionCounter::cycles();
-  check(c1 > c0, "SysTick cycle counter advances");
+  // Without -icount SysTick follows host time and wraps every 0.67 s, so a loaded host can make
+  // QEMU miss a wrap: only "it runs" is checked here. Exact counting is checked under -icount by
+  // the footprint report's calibration (control_icount).
+  check(c1 != c0, "SysTick cycle counter runs");
 
   revisit::cortexm::SemihostingStorage storage;
   sh::remove("hal_blob");
@@ -110,7 +113,7 @@ int main() {
 
   revisit::port::TextLine line;
   line.text("firmware_hal: ").dec(g_failures).text(" failures, crc ").hex32(crc).text(", ");
-  line.dec(c1 - c0).text(" SysTick cycles\n");
+  line.dec(c1 > c0 ? c1 - c0 : 0).text(" SysTick cycles\n");
   sh::write0(line.c_str());
   return g_failures == 0 ? 0 : 1;
 }
