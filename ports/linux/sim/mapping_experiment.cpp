@@ -77,18 +77,19 @@ bool run_mapping_experiment(const World& scene, const MappingExperimentConfig& c
   camera.localisation_noise_ratio = config.localisation_noise_ratio;
   camera.noise_seed = config.seed * 2 + 1;
   const Eigen::Vector3d& home = world.home;
-  const double near_x = (wx0 - 2) * res - home.x() - 0.3;
-  if (near_x <= 0.0) {
+  // Nearest face of the 2F layer, less a margin for noise and localisation error.
+  const double near_x = (wx0 - 2) * res - home.x() - 0.1;
+  if (near_x <= 0.3) {
     *error = "the wall must be at least 0.5 m in front of the sensor";
     return false;
   }
-  const double margin = 0.3;
+  const double margin = 0.15;
   camera.roi_max_tan_h =
-      std::max(std::fabs(wall.min.y() - home.y()), std::fabs(wall.max.y() - home.y())) + margin;
-  camera.roi_max_tan_h /= near_x;
+      (std::max(std::fabs(wall.min.y() - home.y()), std::fabs(wall.max.y() - home.y())) + margin) /
+      near_x;
   camera.roi_max_tan_v =
-      std::max(std::fabs(wall.min.z() - home.z()), std::fabs(wall.max.z() - home.z())) + margin;
-  camera.roi_max_tan_v /= near_x;
+      (std::max(std::fabs(wall.min.z() - home.z()), std::fabs(wall.max.z() - home.z())) + margin) /
+      near_x;
   DepthCamera sensor(world, camera);
   std::vector<hal::Vec3f> points(sensor.ray_directions().size());
 

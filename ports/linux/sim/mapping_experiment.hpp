@@ -25,8 +25,8 @@ struct MappingExperimentConfig {
   std::uint32_t eval_first_session = 150;  // 1-based, inclusive (thesis: sessions 150-200)
   std::uint32_t eval_last_session = 200;
   double voxel_size_m = 0.1;
-  std::uint32_t width_px = 320;  // of the full 115 x 60 degree, 7 m camera
-  std::uint32_t height_px = 120;
+  std::uint32_t width_px = 160;  // of the full 115 x 60 degree, 7 m camera
+  std::uint32_t height_px = 60;
   // Shifts the scene away from the sensor by this many voxels (0: wall faces on voxel faces).
   double surface_offset_voxels = 0.0;
   std::uint64_t seed = 1;
