@@ -4,6 +4,8 @@
 add_library(revisit_cli_support STATIC flags.cpp command.cpp progress.cpp)
 target_include_directories(revisit_cli_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(revisit_cli_support PRIVATE revisit_tool_flags)
+# Commands call core classes built without RTTI: UBSan's vptr check cannot link against them.
+target_compile_options(revisit_cli_support PUBLIC -fno-sanitize=vptr)
 
 file(GLOB REVISIT_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/command_*.cpp)
 add_executable(revisit main.cpp ${REVISIT_CLI_COMMANDS})

@@ -8,3 +8,6 @@ target_include_directories(revisit_octomap_io PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(revisit_octomap_io SYSTEM PUBLIC ${OCTOMAP_INCLUDE_DIRS})
 target_link_libraries(revisit_octomap_io PUBLIC revisit::core ${OCTOMAP_LIBRARIES}
                                          PRIVATE revisit_tool_flags)
+# Core is built without RTTI; UBSan's vptr check (host-asan, fuzz presets) would need DynamicMap's
+# typeinfo in every caller. Harmless without sanitizers.
+target_compile_options(revisit_octomap_io PUBLIC -fno-sanitize=vptr)
