@@ -84,7 +84,7 @@ TEST(MappingExperiment, ErrorIsTheMeanAbsoluteErrorOverTheEvaluatedSessions) {
   EXPECT_DOUBLE_EQ(r.truth_p_fo[kLayerWall], 0.5);
   EXPECT_DOUBLE_EQ(r.truth_p_of[kLayerWall], 0.5);
   EXPECT_DOUBLE_EQ(r.truth_p_fo[kLayer1F], 0.0);
-  EXPECT_DOUBLE_EQ(r.truth_p_of[kLayer2B], 1.0);
+  EXPECT_DOUBLE_EQ(r.truth_p_of[kLayer2B], 0.5);
 }
 
 TEST(MappingExperiment, SameSeedSameResult) {

@@ -94,15 +94,15 @@ void declare(FlagSet& flags) {
   flags.add_int("sessions", 200, "sessions per run", 1, 65535);
   flags.add_int("eval-from", 150, "first evaluated session (1-based); the last is --sessions", 1,
                 65535);
-  flags.add_int("scans-per-session", 10, "depth scans taken in every session", 1, 1000);
-  flags.add_int("width", 160, "camera width in pixels (115 deg horizontal field of view)", 8, 4096);
-  flags.add_int("height", 60, "camera height in pixels (60 deg vertical field of view)", 4, 4096);
+  flags.add_int("scans-per-session", 4, "depth scans taken in every session", 1, 1000);
+  flags.add_int("width", 64, "camera width in pixels (115 deg horizontal field of view)", 8, 4096);
+  flags.add_int("height", 24, "camera height in pixels (60 deg vertical field of view)", 4, 4096);
   flags.add_double("loc-noise", 0.0,
                    "localisation noise: sigma of the per-scan position offset / voxel size", 0.0,
                    10.0);
-  flags.add_double("surface-offset", 0.0,
+  flags.add_double("surface-offset", 0.5,
                    "shift the scene away from the sensor by this many voxels (0 = the wall's "
-                   "faces lie on voxel faces)",
+                   "faces lie on voxel faces, 0.5 = its front face mid-voxel)",
                    -0.99, 0.99);
   flags.add_int("seed", 1, "random seed (wall presence and noise)", 0, INT64_MAX);
   flags.add_bool("plots", true, "draw PNG plots with /usr/bin/python3 + matplotlib");
@@ -206,14 +206,16 @@ std::string table_md(const std::vector<Cell>& cells, const sim::MappingExperimen
         "background wall 1 m behind it), voxels "
      << base.voxel_size_m << " m, a " << base.width_px << "×" << base.height_px
      << " px 115°×60° depth camera with 7 m range at the origin, " << base.scans_per_session
-     << " scans per session, " << base.sessions
-     << " sessions. Sensor noise: each point's range "
+     << " scans per session, " << base.sessions << " sessions; the scene is shifted "
+     << base.surface_offset_voxels
+     << " voxel away from the sensor (0: the wall's front face on a voxel face, 0.5: mid-voxel). "
+        "Sensor noise: each point's range "
         "along its ray gets N(0, (R·voxel)²), R = noise ratio. Localisation noise ratio "
      << base.localisation_noise_ratio << ". Error = mean over sessions " << base.eval_first_session
      << "–" << base.eval_last_session
      << " of |mean estimate over the layer's voxels − ground truth|. Ground truth: wall p_fo = P, "
-        "p_of = 1 − P; layers in front (never occupied) p_fo = 0 and p_of = 1 (an occupied "
-        "observation there is noise whose true next state is free).\n\n";
+        "p_of = 1 − P; layers in front (never occupied) p_fo = 0 and p_of = 0.5 (never measured: "
+        "the prior, as the thesis's dashed lines).\n\n";
   md << "Each cell: **ours** | thesis.\n\n";
   const char* const layer_title[2] = {"voxels in the dynamic object (wall)",
                                       "voxels one layer in front (1F)"};

@@ -114,7 +114,7 @@ bool run_mapping_experiment(const World& scene, const MappingExperimentConfig& c
   r.rays_per_scan = points.size();
   for (int l = 0; l < kLayerCount; ++l) {
     r.truth_p_fo[l] = l == kLayerWall ? config.presence : 0.0;
-    r.truth_p_of[l] = l == kLayerWall ? 1.0 - config.presence : 1.0;
+    r.truth_p_of[l] = l == kLayerWall ? 1.0 - config.presence : 0.5;
   }
   Rng world_rng(config.seed);
   const hal::Pose pose{

@@ -21,14 +21,16 @@ struct MappingExperimentConfig {
   double sensor_noise_ratio = 0.5;        // sigma of range noise / voxel size
   double localisation_noise_ratio = 0.0;  // sigma of the per-scan position offset / voxel size
   std::uint32_t sessions = 200;
-  std::uint32_t scans_per_session = 10;
+  std::uint32_t scans_per_session = 4;     // see table notes: what the thesis implies
   std::uint32_t eval_first_session = 150;  // 1-based, inclusive (thesis: sessions 150-200)
   std::uint32_t eval_last_session = 200;
   double voxel_size_m = 0.1;
-  std::uint32_t width_px = 160;  // of the full 115 x 60 degree, 7 m camera
-  std::uint32_t height_px = 60;
-  // Shifts the scene away from the sensor by this many voxels (0: wall faces on voxel faces).
-  double surface_offset_voxels = 0.0;
+  std::uint32_t width_px = 64;   // of the full 115 x 60 degree, 7 m camera: about one
+  std::uint32_t height_px = 24;  // ray per voxel face at the wall
+  // Shifts the scene away from the sensor by this many voxels. 0: the wall's faces lie on voxel
+  // faces; 0.5 (default): its front face lies mid-voxel, as for a Gazebo box centred on a round
+  // coordinate. The evaluated wall layer is the voxel column holding the front face.
+  double surface_offset_voxels = 0.5;
   std::uint64_t seed = 1;
 };
 
@@ -45,9 +47,9 @@ struct MappingSession {
 
 struct MappingExperimentResult {
   std::vector<MappingSession> sessions;
-  // Ground truth: wall p_fo = presence, p_of = 1 - presence; every other layer is truly always
-  // free, so p_fo = 0, and an occupied observation there is noise whose true next state is
-  // free: p_of = 1.
+  // Ground truth as the thesis draws it (dashed lines of Fig. 4.3-4.5): wall p_fo = presence,
+  // p_of = 1 - presence; every other layer is truly always free, so p_fo = 0, and its p_of is
+  // never measured and stays at the prior 0.5 ("unmeasured ... initial states (0.5)", §4.1.2).
   std::array<double, kLayerCount> truth_p_fo{};
   std::array<double, kLayerCount> truth_p_of{};
   // Mean over the evaluated sessions of |layer mean estimate - truth| (thesis Table 4.2).
