@@ -5,99 +5,202 @@
 namespace revisit::plan {
 namespace {
 
-// Cell coordinates far outside any map are clamped, which keeps the int conversion defined.
-std::int32_t cell_coord(float v) {
+// Clamped so that conversions stay defined for any input; init() refuses bounds where the
+// clamp could matter.
+std::int32_t cell_coord(float v, float limit) {
   const float f = std::floor(v);
-  if (!(f > -1.0e9f)) return -1000000000;
-  if (f > 1.0e9f) return 1000000000;
+  if (!(f > -limit)) return -static_cast<std::int32_t>(limit);
+  if (f > limit) return static_cast<std::int32_t>(limit);
   return static_cast<std::int32_t>(f);
 }
 
+float min2(float a, float b) { return a < b ? a : b; }
+
 }  // namespace
 
-std::size_t NodeGrid::required_bytes(std::uint32_t bucket_count) {
-  return static_cast<std::size_t>(bucket_count) * sizeof(NodeIndex) + alignof(NodeIndex);
+std::size_t NodeGrid::required_bytes(std::uint32_t node_capacity, std::uint32_t bucket_count) {
+  const std::size_t n = node_capacity;
+  return static_cast<std::size_t>(bucket_count) * sizeof(NodeIndex) + 4 * n * sizeof(float) +
+         2 * n * sizeof(NodeIndex) + n * sizeof(CellKey) + 8 * 16;
 }
 
-Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, NodeTree& tree,
+Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& bounds, NodeTree& tree,
                       MemoryArena& arena) {
   if (bucket_count == 0 || bucket_count > (1u << 20) || (bucket_count & (bucket_count - 1)) != 0 ||
-      !(cell_m > 0.0f) || !std::isfinite(cell_m)) {
+      !(cell_m > 0.0f) || !std::isfinite(cell_m) || !tree.initialised() || !bounds.valid() ||
+      !is_finite(bounds.min) || !is_finite(bounds.max)) {
     return Status::kInvalidArgument;
   }
+  const float limit = (kMaxCellCoord - 1000.0f) * cell_m;
+  if (std::fabs(bounds.min.x) > limit || std::fabs(bounds.min.y) > limit ||
+      std::fabs(bounds.min.z) > limit || std::fabs(bounds.max.x) > limit ||
+      std::fabs(bounds.max.y) > limit || std::fabs(bounds.max.z) > limit) {
+    return Status::kInvalidArgument;
+  }
+  const std::uint32_t n = tree.capacity();
   NodeIndex* heads = arena.take_array<NodeIndex>(bucket_count);
-  if (heads == nullptr) return Status::kCapacity;
-  heads_ = heads;
+  float* xs = arena.take_array<float>(n);
+  float* ys = arena.take_array<float>(n);
+  float* zs = arena.take_array<float>(n);
+  float* scratch = arena.take_array<float>(n);
+  NodeIndex* next = arena.take_array<NodeIndex>(n);
+  NodeIndex* prev = arena.take_array<NodeIndex>(n);
+  CellKey* cell = arena.take_array<CellKey>(n);
+  if (heads == nullptr || xs == nullptr || ys == nullptr || zs == nullptr || scratch == nullptr ||
+      next == nullptr || prev == nullptr || cell == nullptr) {
+    return Status::kCapacity;
+  }
+  heads_ = heads, x_ = xs, y_ = ys, z_ = zs, scratch_ = scratch;
+  next_ = next, prev_ = prev, cell_ = cell;
   bucket_count_ = bucket_count;
   cell_m_ = cell_m;
   inv_cell_ = 1.0f / cell_m;
   tree_ = &tree;
+  dense_ = false;
+  const Cell lo = cell_of(bounds.min);
+  const Cell hi = cell_of(bounds.max);
+  const std::uint64_t cells = static_cast<std::uint64_t>(hi.x - lo.x + 1) *
+                              static_cast<std::uint64_t>(hi.y - lo.y + 1) *
+                              static_cast<std::uint64_t>(hi.z - lo.z + 1);
+  if (cells <= bucket_count) {
+    dense_ = true;
+    lo_ = lo;
+    dims_ = {hi.x - lo.x + 1, hi.y - lo.y + 1, hi.z - lo.z + 1};
+  }
   clear();
   return Status::kOk;
 }
 
 void NodeGrid::clear() {
   for (std::uint32_t b = 0; b < bucket_count_; ++b) heads_[b] = kNoNode;
+  for (std::uint32_t i = 0; i < tree_->capacity(); ++i) x_[i] = y_[i] = z_[i] = INFINITY;
 }
 
 NodeGrid::Cell NodeGrid::cell_of(const Vec3f& p) const {
-  return {cell_coord(p.x * inv_cell_), cell_coord(p.y * inv_cell_), cell_coord(p.z * inv_cell_)};
+  return {cell_coord(p.x * inv_cell_, kMaxCellCoord), cell_coord(p.y * inv_cell_, kMaxCellCoord),
+          cell_coord(p.z * inv_cell_, kMaxCellCoord)};
 }
 
-std::uint32_t NodeGrid::bucket_of(const Cell& c) const {
-  const std::uint32_t h = static_cast<std::uint32_t>(c.x) * 73856093u ^
-                          static_cast<std::uint32_t>(c.y) * 19349663u ^
-                          static_cast<std::uint32_t>(c.z) * 83492791u;
-  return (h ^ (h >> 15)) & (bucket_count_ - 1);
+std::int32_t NodeGrid::bucket_of(std::int32_t x, std::int32_t y, std::int32_t z) const {
+  if (dense_) {
+    const std::int32_t dx = x - lo_.x, dy = y - lo_.y, dz = z - lo_.z;
+    if (dx < 0 || dy < 0 || dz < 0 || dx >= dims_.x || dy >= dims_.y || dz >= dims_.z) return -1;
+    return (dx * dims_.y + dy) * dims_.z + dz;
+  }
+  const std::uint32_t h = static_cast<std::uint32_t>(x) * 73856093u ^
+                          static_cast<std::uint32_t>(y) * 19349663u ^
+                          static_cast<std::uint32_t>(z) * 83492791u;
+  return static_cast<std::int32_t>((h ^ (h >> 13) ^ (h >> 21)) & (bucket_count_ - 1));
 }
 
 void NodeGrid::insert(NodeIndex node) {
-  Node* nodes = tree_->nodes();
-  const std::uint32_t b = bucket_of(cell_of(nodes[node].position));
-  nodes[node].grid_prev = kNoNode;
-  nodes[node].grid_next = heads_[b];
-  if (heads_[b] != kNoNode) nodes[heads_[b]].grid_prev = node;
+  const Vec3f p = tree_->node(node).position;
+  Cell c = cell_of(p);
+  if (dense_) {  // keep misplaced nodes in the extent (nodes are meant to be inside the bounds)
+    c.x = c.x < lo_.x ? lo_.x : (c.x >= lo_.x + dims_.x ? lo_.x + dims_.x - 1 : c.x);
+    c.y = c.y < lo_.y ? lo_.y : (c.y >= lo_.y + dims_.y ? lo_.y + dims_.y - 1 : c.y);
+    c.z = c.z < lo_.z ? lo_.z : (c.z >= lo_.z + dims_.z ? lo_.z + dims_.z - 1 : c.z);
+  }
+  x_[node] = p.x;
+  y_[node] = p.y;
+  z_[node] = p.z;
+  cell_[node] = {static_cast<std::int16_t>(c.x), static_cast<std::int16_t>(c.y),
+                 static_cast<std::int16_t>(c.z)};
+  const std::int32_t b = bucket_of(c.x, c.y, c.z);
+  prev_[node] = kNoNode;
+  next_[node] = heads_[b];
+  if (heads_[b] != kNoNode) prev_[heads_[b]] = node;
   heads_[b] = node;
 }
 
 void NodeGrid::remove(NodeIndex node) {
-  Node* nodes = tree_->nodes();
-  Node& n = nodes[node];
-  if (n.grid_prev != kNoNode) {
-    nodes[n.grid_prev].grid_next = n.grid_next;
+  if (prev_[node] != kNoNode) {
+    next_[prev_[node]] = next_[node];
   } else {
-    const std::uint32_t b = bucket_of(cell_of(n.position));
-    if (heads_[b] == node) heads_[b] = n.grid_next;
+    const std::int32_t b = bucket_of(cell_[node].x, cell_[node].y, cell_[node].z);
+    if (b >= 0 && heads_[b] == node) heads_[b] = next_[node];
   }
-  if (n.grid_next != kNoNode) nodes[n.grid_next].grid_prev = n.grid_prev;
-  n.grid_next = kNoNode;
-  n.grid_prev = kNoNode;
+  if (next_[node] != kNoNode) prev_[next_[node]] = prev_[node];
+  next_[node] = kNoNode;
+  prev_[node] = kNoNode;
+  x_[node] = y_[node] = z_[node] = INFINITY;
 }
 
-std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out,
+std::uint32_t NodeGrid::scan_all(const Vec3f& p) const {
+  const std::uint32_t n = tree_->slot_count();
+  for (std::uint32_t i = 0; i < n; ++i) {  // no branches: the compiler vectorises this
+    const float dx = x_[i] - p.x, dy = y_[i] - p.y, dz = z_[i] - p.z;
+    scratch_[i] = dx * dx + dy * dy + dz * dz;
+  }
+  return n;
+}
+
+float NodeGrid::gap2(float v, std::int32_t k) const {
+  const float a = static_cast<float>(k) * cell_m_;
+  const float g = v < a ? a - v : (v > a + cell_m_ ? v - a - cell_m_ : 0.0f);
+  return g * g;
+}
+
+std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
                                std::uint32_t capacity, bool* truncated) const {
-  const Node* nodes = tree_->nodes();
   const float r2 = radius_m * radius_m;
-  const Cell lo = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
-  const Cell hi = cell_of({p.x + radius_m, p.y + radius_m, p.z + radius_m});
-  std::uint32_t seen[27];
-  std::uint32_t seen_count = 0;
+  Cell lo = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
+  Cell hi = cell_of({p.x + radius_m, p.y + radius_m, p.z + radius_m});
+  if (dense_) {  // cells outside the extent are empty
+    lo = {lo.x > lo_.x ? lo.x : lo_.x, lo.y > lo_.y ? lo.y : lo_.y, lo.z > lo_.z ? lo.z : lo_.z};
+    const Cell last{lo_.x + dims_.x - 1, lo_.y + dims_.y - 1, lo_.z + dims_.z - 1};
+    hi = {hi.x < last.x ? hi.x : last.x, hi.y < last.y ? hi.y : last.y,
+          hi.z < last.z ? hi.z : last.z};
+  }
   std::uint32_t count = 0;
   bool more = false;
-  for (std::int32_t x = lo.x; x <= hi.x && x <= lo.x + 2; ++x) {
-    for (std::int32_t y = lo.y; y <= hi.y && y <= lo.y + 2; ++y) {
-      for (std::int32_t z = lo.z; z <= hi.z && z <= lo.z + 2; ++z) {
-        const std::uint32_t b = bucket_of({x, y, z});
-        bool dup = false;
-        for (std::uint32_t k = 0; k < seen_count; ++k) dup = dup || seen[k] == b;
-        if (dup) continue;
-        seen[seen_count++] = b;
-        for (NodeIndex i = heads_[b]; i != kNoNode; i = nodes[i].grid_next) {
-          if (squared_norm(nodes[i].position - p) > r2) continue;
+  const std::uint64_t cells = static_cast<std::uint64_t>(hi.x >= lo.x ? hi.x - lo.x + 1 : 0) *
+                              static_cast<std::uint64_t>(hi.y >= lo.y ? hi.y - lo.y + 1 : 0) *
+                              static_cast<std::uint64_t>(hi.z >= lo.z ? hi.z - lo.z + 1 : 0);
+  // A cell visit costs about as much as scanning kScanNodesPerCell slots.
+  if (tree_->slot_count() <= cells * kScanNodesPerCell) {
+    const std::uint32_t n = scan_all(p);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (!(scratch_[i] <= r2)) continue;
+      if (count == capacity) {
+        more = true;
+        break;
+      }
+      if (out_d2 != nullptr) out_d2[count] = scratch_[i];
+      out[count++] = static_cast<NodeIndex>(i);
+    }
+    if (truncated != nullptr) *truncated = more;
+    return count;
+  }
+  // Cells in range of the ball: per x column the y range, per (x, y) the z range, from what
+  // is left of the radius (widened by a hair so that rounding never drops a cell).
+  auto span = [this](float centre, float reach, std::int32_t lo_k, std::int32_t hi_k,
+                     std::int32_t* first, std::int32_t* last) {
+    const float widen = 1.0e-3f * cell_m_;
+    const std::int32_t f = cell_coord((centre - reach - widen) * inv_cell_, kMaxCellCoord);
+    const std::int32_t l = cell_coord((centre + reach + widen) * inv_cell_, kMaxCellCoord);
+    *first = f > lo_k ? f : lo_k;
+    *last = l < hi_k ? l : hi_k;
+  };
+  for (std::int32_t x = lo.x; x <= hi.x && !more; ++x) {
+    const float gx = gap2(p.x, x);
+    if (gx > r2) continue;
+    std::int32_t y0, y1;
+    span(p.y, std::sqrt(r2 - gx), lo.y, hi.y, &y0, &y1);
+    for (std::int32_t y = y0; y <= y1 && !more; ++y) {
+      const float gxy = gx + gap2(p.y, y);
+      if (gxy > r2) continue;
+      std::int32_t z0, z1;
+      span(p.z, std::sqrt(r2 - gxy), lo.z, hi.z, &z0, &z1);
+      for (std::int32_t z = z0; z <= z1 && !more; ++z) {
+        for (NodeIndex i = heads_[bucket_of(x, y, z)]; i != kNoNode; i = next_[i]) {
+          const float d2 = d2_of(i, p);
+          if (d2 > r2 || !in_cell(i, x, y, z)) continue;
           if (count == capacity) {
             more = true;
             break;
           }
+          if (out_d2 != nullptr) out_d2[count] = d2;
           out[count++] = i;
         }
       }
@@ -107,57 +210,72 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out,
   return count;
 }
 
-void NodeGrid::scan_bucket(std::uint32_t bucket, const Vec3f& p, NodeIndex* best,
-                           float* best_d2) const {
-  const Node* nodes = tree_->nodes();
-  for (NodeIndex i = heads_[bucket]; i != kNoNode; i = nodes[i].grid_next) {
-    const float d2 = squared_norm(nodes[i].position - p);
-    if (d2 < *best_d2 || (d2 == *best_d2 && i < *best)) {
-      *best_d2 = d2;
-      *best = i;
-    }
+NodeIndex NodeGrid::nearest_by_scan(const Vec3f& p) const {
+  const std::uint32_t n = scan_all(p);
+  // Four running minima break the dependency chain (min is exact in any order).
+  float m[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  std::uint32_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    for (std::uint32_t k = 0; k < 4; ++k) m[k] = scratch_[i + k] < m[k] ? scratch_[i + k] : m[k];
   }
+  for (; i < n; ++i) m[0] = scratch_[i] < m[0] ? scratch_[i] : m[0];
+  const float best_d2 = min2(min2(m[0], m[1]), min2(m[2], m[3]));
+  if (!(best_d2 < INFINITY)) return kNoNode;
+  for (i = 0; i < n; ++i) {
+    if (scratch_[i] == best_d2) return static_cast<NodeIndex>(i);  // lowest index on ties
+  }
+  return kNoNode;
 }
 
 NodeIndex NodeGrid::nearest(const Vec3f& p) const {
+  if (tree_->slot_count() <= kScanNearestSlots) return nearest_by_scan(p);
   NodeIndex best = kNoNode;
   float best_d2 = INFINITY;
-  const std::uint32_t budget = tree_->size();
+  const std::uint32_t budget = tree_->slot_count() / kScanNodesPerCell;
   const Cell c = cell_of(p);
+  // Distance from p to its own cell's faces, in cells: the ring search's safe radius grows
+  // from the smallest of these by one cell per ring.
+  const float fx = p.x * inv_cell_ - static_cast<float>(c.x);
+  const float fy = p.y * inv_cell_ - static_cast<float>(c.y);
+  const float fz = p.z * inv_cell_ - static_cast<float>(c.z);
+  float inner = min2(min2(min2(fx, 1.0f - fx), min2(fy, 1.0f - fy)), min2(fz, 1.0f - fz));
+  inner = inner < 0.0f ? 0.0f : inner;
   std::uint32_t cells_visited = 0;
   for (std::int32_t ring = 0;; ++ring) {
-    // Every node outside rings 0..ring is farther than ring * cell_m from p.
     const std::uint32_t side = static_cast<std::uint32_t>(2 * ring + 1);
     const std::uint32_t ring_cells =
         ring == 0 ? 1u : side * side * side - (side - 2) * (side - 2) * (side - 2);
     if (cells_visited + ring_cells > budget) break;  // a scan is cheaper from here
     for (std::int32_t dx = -ring; dx <= ring; ++dx) {
+      const float gx = gap2(p.x, c.x + dx);
+      if (gx > best_d2) continue;
       for (std::int32_t dy = -ring; dy <= ring; ++dy) {
-        const bool x_or_y_on_shell = dx == -ring || dx == ring || dy == -ring || dy == ring;
-        const std::int32_t step = x_or_y_on_shell ? 1 : 2 * ring;
-        for (std::int32_t dz = -ring; dz <= ring; dz += (step == 0 ? 1 : step)) {
-          scan_bucket(bucket_of({c.x + dx, c.y + dy, c.z + dz}), p, &best, &best_d2);
+        const float gxy = gx + gap2(p.y, c.y + dy);
+        if (gxy > best_d2) continue;
+        const bool on_shell = dx == -ring || dx == ring || dy == -ring || dy == ring;
+        const std::int32_t step = on_shell ? 1 : 2 * ring;
+        for (std::int32_t dz = -ring; dz <= ring; dz += step) {
+          if (gxy + gap2(p.z, c.z + dz) > best_d2) continue;  // cannot hold a closer node
+          const std::int32_t b = bucket_of(c.x + dx, c.y + dy, c.z + dz);
+          if (b < 0) continue;
+          for (NodeIndex i = heads_[b]; i != kNoNode; i = next_[i]) {
+            const float d2 = d2_of(i, p);
+            if ((d2 < best_d2 || (d2 == best_d2 && i < best)) &&
+                in_cell(i, c.x + dx, c.y + dy, c.z + dz)) {
+              best_d2 = d2;
+              best = i;
+            }
+          }
         }
       }
     }
     cells_visited += ring_cells;
-    const float reach = static_cast<float>(ring) * cell_m_;
-    if (best != kNoNode && best_d2 <= reach * reach) return best;
+    // Every node outside rings 0..ring is at least this far from p (shrunk a little so that
+    // rounding never ends the search early).
+    const float safe = (static_cast<float>(ring) + inner) * cell_m_ * 0.999f;
+    if (best != kNoNode && best_d2 < safe * safe) return best;
   }
-  // Full scan over the slots: exact, with the same tie rule.
-  const Node* nodes = tree_->nodes();
-  best = kNoNode;
-  best_d2 = INFINITY;
-  for (std::uint32_t s = 0; s < tree_->slot_count(); ++s) {
-    const NodeIndex i = static_cast<NodeIndex>(s);
-    if (!tree_->live(i)) continue;
-    const float d2 = squared_norm(nodes[i].position - p);
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best = i;
-    }
-  }
-  return best;
+  return nearest_by_scan(p);  // exact, with the same tie rule
 }
 
 }  // namespace revisit::plan

@@ -21,8 +21,6 @@ struct Node {
   NodeIndex first_child = kNoNode;
   NodeIndex next_sibling = kNoNode;  // also the free-list link of a free slot
   NodeIndex prev_sibling = kNoNode;
-  NodeIndex grid_next = kNoNode;  // neighbour-grid bucket chain (owned by NodeGrid)
-  NodeIndex grid_prev = kNoNode;
   std::uint8_t flags = 0;
 
   static constexpr std::uint8_t kInUse = 1u << 0;

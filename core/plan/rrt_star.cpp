@@ -19,7 +19,21 @@ Vec3f clamp_into(const Vec3f& p, const Aabb& box) {
           std::min(std::max(p.z, box.min.z), box.max.z)};
 }
 
-constexpr std::size_t kPad = 16;  // alignment slack per array taken from the arena
+constexpr std::size_t kPad = 16;
+
+float grid_cell_m(const PlannerConfig& c) {
+  return c.connection_radius_m / static_cast<float>(c.grid_cells_per_radius);
+}
+
+// Grid cell coordinates of every point in the bounds (and a margin of rings) fit in int16.
+bool bounds_fit_grid(const PlannerConfig& c) {
+  if (!(c.connection_radius_m > 0.0f) || c.grid_cells_per_radius == 0) return false;
+  const float limit = (NodeGrid::kMaxCellCoord - 1000.0f) * grid_cell_m(c);
+  const Vec3f& a = c.bounds.min;
+  const Vec3f& b = c.bounds.max;
+  return std::fabs(a.x) < limit && std::fabs(a.y) < limit && std::fabs(a.z) < limit &&
+         std::fabs(b.x) < limit && std::fabs(b.y) < limit && std::fabs(b.z) < limit;
+}  // alignment slack per array taken from the arena
 
 }  // namespace
 
@@ -34,12 +48,14 @@ bool RrtStar::config_valid(const PlannerConfig& c) {
          positive_finite(c.extension_range_m) && positive_finite(c.connection_radius_m) &&
          c.max_neighbours >= 1 && c.max_neighbours < kMaxNodes && buckets_ok &&
          c.min_rewire_gain_m >= 0.0f && std::isfinite(c.min_rewire_gain_m) &&
-         c.min_step_m >= 0.0f && c.min_step_m < c.extension_range_m;
+         c.min_step_m >= 0.0f && c.min_step_m < c.extension_range_m &&
+         c.grid_cells_per_radius >= 1 && c.grid_cells_per_radius <= 8 && bounds_fit_grid(c);
 }
 
 std::size_t RrtStar::required_bytes(const PlannerConfig& c) {
   const std::size_t n = static_cast<std::size_t>(c.max_neighbours) + 1;
-  return NodeTree::required_bytes(c.capacity) + NodeGrid::required_bytes(c.grid_buckets) +
+  return NodeTree::required_bytes(c.capacity) +
+         NodeGrid::required_bytes(c.capacity, c.grid_buckets) +
          n * (sizeof(NodeIndex) + 2 * sizeof(float) + sizeof(std::uint8_t) +
               sizeof(std::uint16_t)) +
          5 * kPad;
@@ -52,7 +68,7 @@ Status RrtStar::init(const PlannerConfig& config, MemoryArena& arena, EdgeChecke
   checker_ = checker;
   Status s = tree_.init(config.capacity, arena);
   if (s != Status::kOk) return s;
-  s = grid_.init(config.grid_buckets, config.connection_radius_m, tree_, arena);
+  s = grid_.init(config.grid_buckets, grid_cell_m(config), config.bounds, tree_, arena);
   if (s != Status::kOk) return s;
   const std::uint32_t n = config.max_neighbours + 1;
   nb_ = arena.take_array<NodeIndex>(n);
@@ -182,33 +198,56 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
 
   // Neighbours within the radius; the nearest is always a candidate (its edge is known free).
   bool truncated = false;
-  std::uint32_t n =
-      grid_.within(x, config_.connection_radius_m, nb_, config_.max_neighbours, &truncated);
+  std::uint32_t n = grid_.within(x, config_.connection_radius_m, nb_, nb_dist_,
+                                 config_.max_neighbours, &truncated);
   if (truncated) ++stats_.neighbours_truncated;
   bool has_nearest = false;
   for (std::uint32_t k = 0; k < n; ++k) has_nearest = has_nearest || nb_[k] == nearest;
-  if (!has_nearest) nb_[n++] = nearest;
-  for (std::uint32_t k = 0; k < n; ++k) {
-    const Node& nb = tree_.node(nb_[k]);
-    nb_dist_[k] = distance(nb.position, x);
-    nb_cost_[k] = nb.cost_m + nb_dist_[k];
-    nb_state_[k] = nb_[k] == nearest ? kValid : kUnchecked;
-    order_[k] = static_cast<std::uint16_t>(k);
+  if (!has_nearest) {
+    nb_[n] = nearest;
+    nb_dist_[n] = squared_norm(from - x);
+    ++n;
   }
-  std::sort(order_, order_ + n, [this](std::uint16_t a, std::uint16_t b) {
+  for (std::uint32_t k = 0; k < n; ++k) {
+    nb_dist_[k] = std::sqrt(nb_dist_[k]);  // the same bits as distance(neighbour, x)
+    nb_cost_[k] = tree_.node(nb_[k]).cost_m + nb_dist_[k];
+    nb_state_[k] = nb_[k] == nearest ? kValid : kUnchecked;
+  }
+  // Choose parent: the cheapest neighbour with a free edge, checked lazily in order of cost
+  // (ties by index). Usually the first candidate is free, so a few rounds of selection beat a
+  // sort; after kSelectRounds the rest is sorted. The nearest is valid, so this terminates.
+  constexpr std::uint32_t kSelectRounds = 8;
+  auto cheaper = [this](std::uint32_t a, std::uint32_t b) {
     return nb_cost_[a] < nb_cost_[b] || (nb_cost_[a] == nb_cost_[b] && nb_[a] < nb_[b]);
-  });
-
-  // Choose parent: the cheapest neighbour with a free edge (checked lazily in cost order).
+  };
   std::uint32_t parent_k = n;
-  for (std::uint32_t o = 0; o < n; ++o) {
-    const std::uint32_t k = order_[o];
-    if (nb_state_[k] == kValid || edge_free(tree_.node(nb_[k]).position, x)) {
-      nb_state_[k] = kValid;
-      parent_k = k;
-      break;
+  for (std::uint32_t round = 0; round < kSelectRounds && parent_k == n; ++round) {
+    std::uint32_t pick = n;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (nb_state_[k] != kBlocked && (pick == n || cheaper(k, pick))) pick = k;
     }
-    nb_state_[k] = kBlocked;
+    if (nb_state_[pick] == kValid || edge_free(tree_.node(nb_[pick]).position, x)) {
+      nb_state_[pick] = kValid;
+      parent_k = pick;
+    } else {
+      nb_state_[pick] = kBlocked;
+    }
+  }
+  if (parent_k == n) {
+    std::uint32_t m = 0;
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (nb_state_[k] != kBlocked) order_[m++] = static_cast<std::uint16_t>(k);
+    }
+    std::sort(order_, order_ + m, cheaper);
+    for (std::uint32_t o = 0; o < m && parent_k == n; ++o) {
+      const std::uint32_t k = order_[o];
+      if (nb_state_[k] == kValid || edge_free(tree_.node(nb_[k]).position, x)) {
+        nb_state_[k] = kValid;
+        parent_k = k;
+      } else {
+        nb_state_[k] = kBlocked;
+      }
+    }
   }
   const NodeIndex parent = nb_[parent_k];
 

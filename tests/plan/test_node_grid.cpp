@@ -31,12 +31,14 @@ NodeIndex brute_nearest(const NodeTree& t, const Vec3f& p) {
   return best;
 }
 
+const Aabb kBounds{{-8, -5, -1.5f}, {8, 5, 1.5f}};
+
 struct GridFixture : ::testing::TestWithParam<std::uint32_t> {
   void build(std::uint32_t buckets, float cell) {
-    buffer.resize(NodeTree::required_bytes(2000) + NodeGrid::required_bytes(buckets));
+    buffer.resize(NodeTree::required_bytes(2000) + NodeGrid::required_bytes(2000, buckets));
     MemoryArena arena(buffer.data(), buffer.size());
     ASSERT_EQ(tree.init(2000, arena), Status::kOk);
-    ASSERT_EQ(grid.init(buckets, cell, tree, arena), Status::kOk);
+    ASSERT_EQ(grid.init(buckets, cell, kBounds, tree, arena), Status::kOk);
     ASSERT_EQ(tree.reset({0, 0, 0}, 0), Status::kOk);
     grid.insert(tree.root());
   }
@@ -62,20 +64,27 @@ struct GridFixture : ::testing::TestWithParam<std::uint32_t> {
   NodeGrid grid;
 };
 
+// Small trees are scanned, large ones searched by cells: both must match brute force.
 TEST_P(GridFixture, WithinMatchesBruteForceAfterInsertsAndRemovals) {
   build(GetParam(), 1.0f);
   Rng rng(7);
-  churn(rng, 3000);
   std::vector<NodeIndex> got(2000);
-  for (int q = 0; q < 300; ++q) {
-    const Vec3f p = random_point(rng);
-    const float r = rng.uniform(0.05f, 1.0f);
-    bool truncated = true;
-    const std::uint32_t n = grid.within(p, r, got.data(), 2000, &truncated);
-    std::vector<NodeIndex> a(got.begin(), got.begin() + n);
-    std::sort(a.begin(), a.end());
-    EXPECT_EQ(a, brute_within(tree, p, r));
-    EXPECT_FALSE(truncated);
+  std::vector<float> d2(2000);
+  for (int steps : {20, 300, 3000}) {
+    churn(rng, steps);
+    for (int q = 0; q < 200; ++q) {
+      const Vec3f p = random_point(rng);
+      const float r = rng.uniform(0.05f, 2.5f);  // up to several cells
+      bool truncated = true;
+      const std::uint32_t n = grid.within(p, r, got.data(), d2.data(), 2000, &truncated);
+      for (std::uint32_t k = 0; k < n; ++k) {
+        EXPECT_EQ(d2[k], squared_norm(tree.node(got[k]).position - p));
+      }
+      std::vector<NodeIndex> a(got.begin(), got.begin() + n);
+      std::sort(a.begin(), a.end());
+      EXPECT_EQ(a, brute_within(tree, p, r));
+      EXPECT_FALSE(truncated);
+    }
   }
 }
 
@@ -95,22 +104,27 @@ TEST_P(GridFixture, NearestMatchesBruteForce) {
   }
 }
 
-// 1 bucket: every cell aliases; 4096: few collisions.
+// 1 and 64 buckets: hashed, cells alias; 4096: one bucket per cell of the bounds (dense).
 INSTANTIATE_TEST_SUITE_P(BucketCounts, GridFixture, ::testing::Values(1u, 64u, 4096u));
 
+TEST_P(GridFixture, DenseModeIsUsedWhenTheBoundsFitTheBuckets) {
+  build(GetParam(), 1.0f);
+  EXPECT_EQ(grid.dense(), GetParam() >= 17u * 11u * 4u);
+}
+
 TEST(NodeGrid, WithinStopsAtCapacityAndSaysSo) {
-  std::vector<std::uint8_t> buffer(NodeTree::required_bytes(64) + NodeGrid::required_bytes(64));
+  std::vector<std::uint8_t> buffer(NodeTree::required_bytes(64) + NodeGrid::required_bytes(64, 64));
   MemoryArena arena(buffer.data(), buffer.size());
   NodeTree tree;
   NodeGrid grid;
   ASSERT_EQ(tree.init(64, arena), Status::kOk);
-  ASSERT_EQ(grid.init(64, 1.0f, tree, arena), Status::kOk);
+  ASSERT_EQ(grid.init(64, 1.0f, kBounds, tree, arena), Status::kOk);
   ASSERT_EQ(tree.reset({0, 0, 0}, 0), Status::kOk);
   grid.insert(tree.root());
   for (int i = 0; i < 20; ++i) grid.insert(tree.add_leaf(tree.root(), {0.01f * i, 0, 0}));
   NodeIndex out[8];
   bool truncated = false;
-  EXPECT_EQ(grid.within({0, 0, 0}, 0.5f, out, 8, &truncated), 8u);
+  EXPECT_EQ(grid.within({0, 0, 0}, 0.5f, out, nullptr, 8, &truncated), 8u);
   EXPECT_TRUE(truncated);
 }
 
@@ -120,8 +134,10 @@ TEST(NodeGrid, InitRefusesBucketCountThatIsNotAPowerOfTwo) {
   NodeTree tree;
   NodeGrid grid;
   ASSERT_EQ(tree.init(8, arena), Status::kOk);
-  EXPECT_EQ(grid.init(100, 1.0f, tree, arena), Status::kInvalidArgument);
-  EXPECT_EQ(grid.init(64, 0.0f, tree, arena), Status::kInvalidArgument);
+  EXPECT_EQ(grid.init(100, 1.0f, kBounds, tree, arena), Status::kInvalidArgument);
+  EXPECT_EQ(grid.init(64, 0.0f, kBounds, tree, arena), Status::kInvalidArgument);
+  EXPECT_EQ(grid.init(64, 1.0e-3f, {{-1e5f, 0, 0}, {0, 1, 1}}, tree, arena),
+            Status::kInvalidArgument);
 }
 
 }  // namespace
