@@ -14,6 +14,9 @@ struct DynamicMap::ScanBlock {
   std::uint32_t unused;
   std::uint64_t miss[8];
   std::uint64_t hit[8];
+  // Scan entries of the 6 face neighbours (index 2 * axis + (step > 0)), kNone until a ray
+  // crossed that face in this scan: most block changes of a ray skip the lookup.
+  std::uint32_t neighbour[6];
 };
 
 namespace {
@@ -53,7 +56,7 @@ Layout layout_of(const MapConfig& c) {
   l.scan_capacity = c.scan_block_capacity != 0 ? c.scan_block_capacity : c.block_capacity;
   l.cache_size = c.block_cache_bits != 0 ? 1u << (3 * c.block_cache_bits) : 0u;
   l.fixed_bytes = BlockIndex::bytes_for(l.hash_size) +
-                  std::uint64_t{l.scan_capacity} * DynamicMap::kScanBlockBytes +
+                  (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
                   std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t));
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
@@ -70,11 +73,11 @@ inline std::uint32_t cache_index(std::int32_t bx, std::int32_t by, std::int32_t 
 
 // Key of a coordinate already scaled to voxel units; false if non-finite or beyond the extent.
 inline bool scaled_to_key(double u, std::int32_t& k) {
-  const double f = std::floor(u);
-  if (!(f >= -static_cast<double>(kMaxVoxelCoord) && f <= static_cast<double>(kMaxVoxelCoord))) {
+  if (!(u >= -static_cast<double>(kMaxVoxelCoord) &&
+        u < static_cast<double>(kMaxVoxelCoord) + 1.0)) {
     return false;
   }
-  k = static_cast<std::int32_t>(f);
+  k = VoxelRay::floor_i(u);
   return true;
 }
 
@@ -122,8 +125,8 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   slot_scan_entry_ = arena.take_array<std::uint32_t>(cap);
   slot_in_session_ = arena.take_array<std::uint8_t>(cap);
   session_blocks_ = arena.take_array<std::uint32_t>(cap);
-  scan_blocks_ =
-      static_cast<ScanBlock*>(arena.take(std::size_t{l.scan_capacity} * sizeof(ScanBlock), kAlign));
+  scan_blocks_ = static_cast<ScanBlock*>(
+      arena.take((std::size_t{l.scan_capacity} + 1) * sizeof(ScanBlock), kAlign));
   cache_keys_ = l.cache_size != 0 ? arena.take_array<std::uint64_t>(l.cache_size) : nullptr;
   cache_slots_ = l.cache_size != 0 ? arena.take_array<std::uint32_t>(l.cache_size) : nullptr;
   if (voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
@@ -217,42 +220,161 @@ DynamicMap::ScanBlock* DynamicMap::scan_block_at(std::int32_t bx, std::int32_t b
       sb.miss[w] = 0;
       sb.hit[w] = 0;
     }
+    for (std::uint32_t& n : sb.neighbour) n = kNone;
     slot_scan_entry_[slot] = e;
   }
   return &scan_blocks_[e];
 }
 
-void DynamicMap::trace_ray(const double a[3], const double b[3], bool hit_end) {
-  VoxelRay ray(a, b);
+namespace {
+
+inline std::uint64_t rotl(std::uint64_t v, unsigned r) {
+  return (v << r) | (v >> ((64u - r) & 63u));
+}
+
+// Steps of one axis until its next event: a block crossing (crosses) or its last step.
+inline void start_run(std::uint32_t left, std::uint32_t to_boundary, std::uint32_t& count,
+                      std::uint32_t& rest, bool& crosses) {
+  if (left >= to_boundary) {
+    count = to_boundary;
+    rest = left - to_boundary;
+    crosses = true;
+  } else {
+    count = left;
+    rest = 0;
+    crosses = false;
+  }
+}
+
+}  // namespace
+
+// The traversal of VoxelRay (same selection and parameter updates, so the same voxels), unrolled
+// per axis. The current voxel is a bit m in word w of the block's miss mask (word = local z, bit =
+// local x + 8 y), so a step is a rotate or a word move; marks gather in a register until w
+// changes. Per-axis countdowns to the next block crossing keep the block lookups off the loop.
+void DynamicMap::trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
+                           const std::int32_t kb[3], bool hit_end) {
+  const VoxelRay ray(a, b, ka, kb);
   const std::int32_t* k = ray.key();
-  ScanBlock* sb = scan_block_at(k[0] >> 3, k[1] >> 3, k[2] >> 3);
-  std::int32_t local = static_cast<std::int32_t>(local_index(VoxelKey{k[0], k[1], k[2]}));
-  const std::int32_t stride[3] = {ray.step_of(0), ray.step_of(1) * 8, ray.step_of(2) * 64};
-  // Local coordinate just after crossing into a new block, per axis.
-  const std::int32_t entry[3] = {ray.step_of(0) > 0 ? 0 : 7, ray.step_of(1) > 0 ? 0 : 7,
-                                 ray.step_of(2) > 0 ? 0 : 7};
+  std::int32_t bx = k[0] >> 3;
+  std::int32_t by = k[1] >> 3;
+  std::int32_t bz = k[2] >> 3;
+  const std::int32_t sx = ray.step_of(0);
+  const std::int32_t sy = ray.step_of(1);
+  const std::int32_t sz = ray.step_of(2);
+  const std::uint32_t lx = static_cast<std::uint32_t>(k[0] & 7);
+  const std::uint32_t ly = static_cast<std::uint32_t>(k[1] & 7);
+  const std::uint32_t lz = static_cast<std::uint32_t>(k[2] & 7);
+  std::uint32_t cx, rx, cy, ry, cz, rz;
+  bool xx, xy, xz;
+  start_run(ray.left(0), sx > 0 ? 8 - lx : lx + 1, cx, rx, xx);
+  start_run(ray.left(1), sy > 0 ? 8 - ly : ly + 1, cy, ry, xy);
+  start_run(ray.left(2), sz > 0 ? 8 - lz : lz + 1, cz, rz, xz);
+  double tx = ray.t_max(0);
+  double ty = ray.t_max(1);
+  double tz = ray.t_max(2);
+  const double dtx = ray.t_delta(0);
+  const double dty = ray.t_delta(1);
+  const double dtz = ray.t_delta(2);
+  const unsigned rot_x = sx > 0 ? 1u : 63u;
+  const unsigned rot_y = sy > 0 ? 8u : 56u;
+  int active = (ray.left(0) != 0) + (ray.left(1) != 0) + (ray.left(2) != 0);
+
+  std::uint64_t* const spare = scan_blocks_[scan_capacity_].miss;
+  ScanBlock* first = scan_block_at(bx, by, bz);
+  std::uint32_t cur = first != nullptr ? static_cast<std::uint32_t>(first - scan_blocks_) : kNone;
+  std::uint64_t* base = first != nullptr ? first->miss : spare;
+  std::uint32_t entered_left = ray.remaining();  // steps left when the block was entered
   std::uint64_t dropped = 0;
-  for (std::uint32_t n = ray.remaining(); n > 0; --n) {
-    if (sb != nullptr) {
-      sb->miss[local >> 6] |= std::uint64_t{1} << (local & 63);
-    } else {
-      ++dropped;
+  std::uint64_t* w = base + lz;
+  std::uint64_t m = std::uint64_t{1} << (lx + 8 * ly);
+  std::uint64_t acc = 0;
+
+  // Leaves the current block for (bx, by, bz); w keeps its word index unless reset.
+  // dir = 2 * axis + (step > 0).
+  auto switch_block = [&](int dir) {
+    *w |= acc;
+    acc = 0;
+    if (base == spare) dropped += entered_left - (cx + rx + cy + ry + cz + rz);
+    const std::ptrdiff_t wi = w - base;
+    std::uint32_t e = cur != kNone ? scan_blocks_[cur].neighbour[dir] : kNone;
+    if (e == kNone) {
+      const std::uint64_t flushes = counters_.scan_flushes;
+      ScanBlock* sb = scan_block_at(bx, by, bz);
+      if (sb != nullptr) {
+        e = static_cast<std::uint32_t>(sb - scan_blocks_);
+        // A flush inside scan_block_at retired cur's entry: link only live entries.
+        if (cur != kNone && flushes == counters_.scan_flushes) {
+          scan_blocks_[cur].neighbour[dir] = e;
+          sb->neighbour[dir ^ 1] = cur;
+        }
+      } else {
+        entered_left = cx + rx + cy + ry + cz + rz;
+      }
     }
-    const int axis = ray.step();
-    if ((k[axis] & 7) == entry[axis]) {
-      sb = scan_block_at(k[0] >> 3, k[1] >> 3, k[2] >> 3);
-      local = static_cast<std::int32_t>(local_index(VoxelKey{k[0], k[1], k[2]}));
-    } else {
-      local += stride[axis];
+    cur = e;
+    base = e != kNone ? scan_blocks_[e].miss : spare;
+    w = base + wi;
+  };
+
+  if (active > 0) {
+    for (;;) {
+      acc |= m;
+      if (tx < ty && tx < tz) {
+        tx += dtx;
+        m = rotl(m, rot_x);
+        if (--cx == 0) {
+          if (xx) {
+            m = rotl(m, 64u - rot_x);
+            m = sx > 0 ? m >> 7 : m << 7;
+            bx += sx;
+            start_run(rx, 8, cx, rx, xx);
+            switch_block(sx > 0 ? 1 : 0);
+          }
+          if (cx == 0) {
+            tx = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      } else if (ty < tz) {
+        ty += dty;
+        m = rotl(m, rot_y);
+        if (--cy == 0) {
+          if (xy) {
+            m = rotl(m, 64u - rot_y);
+            m = sy > 0 ? m >> 56 : m << 56;
+            by += sy;
+            start_run(ry, 8, cy, ry, xy);
+            switch_block(sy > 0 ? 3 : 2);
+          }
+          if (cy == 0) {
+            ty = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      } else {
+        tz += dtz;
+        *w |= acc;
+        acc = 0;
+        w += sz;
+        if (--cz == 0) {
+          if (xz) {
+            bz += sz;
+            start_run(rz, 8, cz, rz, xz);
+            w = base + (sz > 0 ? 0 : 7);
+            switch_block(sz > 0 ? 5 : 4);
+          }
+          if (cz == 0) {
+            tz = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      }
     }
   }
-  if (hit_end) {
-    if (sb != nullptr) {
-      sb->hit[local >> 6] |= std::uint64_t{1} << (local & 63);
-    } else {
-      ++dropped;
-    }
-  }
+  *w |= acc;
+  if (hit_end) w[8] |= m;  // the hit mask follows the miss mask
+  if (base == spare) dropped += entered_left + (hit_end ? 1u : 0u);
   counters_.dropped_updates += dropped;
 }
 
@@ -357,7 +479,7 @@ Status DynamicMap::insert_scan_impl(const Eigen::Vector3f& origin, PointAt point
       ++counters_.rejected_out_of_extent;
       continue;
     }
-    trace_ray(a, b, hit);
+    trace_ray(a, b, ka, kb, hit);
     ++inserted;
   }
   flush_scan();

@@ -35,7 +35,7 @@ struct MapConfig {
   std::uint32_t max_probe = 64;
   // Blocks one insert_scan may touch before its pending updates are applied early
   // (a "flush", counted in MapStats; only then can a voxel get two updates in one scan).
-  // 0 = block_capacity. Costs 136 bytes per block.
+  // 0 = block_capacity. Costs 160 bytes per block.
   std::uint32_t scan_block_capacity = 0;
   // Direct-mapped cache of block lookups: 2^(3 * block_cache_bits) entries of 12 bytes.
   // 0 disables it (every block change then probes the index).
@@ -196,7 +196,7 @@ class DynamicMap final : public OccupancyQuery {
   struct ScanBlock;  // per-scan scratch of one touched block (miss/hit bit masks)
 
  public:
-  static constexpr std::size_t kScanBlockBytes = 136;  // sizeof(ScanBlock)
+  static constexpr std::size_t kScanBlockBytes = 160;  // sizeof(ScanBlock)
 
  private:
   std::uint32_t find_slot(std::uint64_t packed) const;
@@ -205,7 +205,8 @@ class DynamicMap final : public OccupancyQuery {
   template <typename PointAt>
   Status insert_scan_impl(const Eigen::Vector3f& origin, PointAt point_at, std::size_t count,
                           float max_range_m);
-  void trace_ray(const double a[3], const double b[3], bool hit_end);
+  void trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
+                 const std::int32_t kb[3], bool hit_end);
   void flush_scan();
   void apply_block(const ScanBlock& sb);
 
