@@ -1,8 +1,9 @@
 // revisit-gbench-map: Google Benchmark of DynamicMap::insert_scan on a synthetic depth scan of a
 // closed room (320 x 240 rays, 90 x 60 degrees, 6 m max range, like W1's camera). Reports the
 // median over repetitions and the slowest single call (max_call_us), since the core promises a
-// bounded worst case, not just a good average.
+// bounded worst case, not just a good average. Times are thread CPU time (manual time).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
@@ -46,6 +47,13 @@ SyntheticScan make_scan() {
   return scan;
 }
 
+// The machine is shared: time is this thread's CPU time, not wall time.
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 void BM_InsertScan(benchmark::State& state) {
   static const SyntheticScan scan = make_scan();
   const std::size_t count = scan.points_xyz.size() / 3;
@@ -61,9 +69,9 @@ void BM_InsertScan(benchmark::State& state) {
   }
   double max_call_s = 0.0;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_s();
     const revisit::Status s = map.insert_scan(scan.origin, scan.points_xyz.data(), count, 6.0f);
-    const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double dt = thread_cpu_s() - t0;
     benchmark::DoNotOptimize(s);
     state.SetIterationTime(dt);
     max_call_s = std::max(max_call_s, dt);
