@@ -60,6 +60,21 @@ inline void build_history(map::DynamicMap& m, std::uint64_t seed, int sessions =
   (void)random_scan(m, rng, Eigen::Vector3f(0.2f, -0.3f, 0.0f), rays / 2, 1.0f);
 }
 
+// Two sessions of two short rays across block borders (negative coordinates included): a few
+// blocks and a few dozen voxels with stamps and counters, small enough for exhaustive tests.
+// `variant` moves the hits, for a second, different small map.
+inline void build_small_history(map::DynamicMap& m, int variant = 0) {
+  const Eigen::Vector3f origin(-0.45f, -0.05f, 0.05f);
+  const float shift = 0.1f * static_cast<float>(variant);
+  for (int s = 0; s < 2; ++s) {
+    const Eigen::Vector3f points[2] = {{(s == 0 ? 0.55f : 0.35f) + shift, 0.15f, 0.05f},
+                                       {-0.45f, -0.95f - shift, 0.25f}};
+    (void)m.begin_session();
+    (void)m.insert_scan(origin, points, 2, 5.0f);
+    (void)m.end_session();
+  }
+}
+
 inline std::vector<std::uint8_t> saved_bytes(const map::DynamicMap& m) {
   VectorSink sink;
   (void)map::save_map(m, sink);

@@ -21,6 +21,7 @@ struct StorageFaults {
   bool fail_begin = false;
   bool fail_commit = false;                // commit reports kIoError, previous version kept
   std::size_t fail_read_at_byte = kNever;  // a read reaching this byte fails with kIoError
+  int fail_reads_from_open = 0;            // ... in the n-th open_read (from 0) and later ones
   std::size_t read_chunk = kNever;         // at most this many bytes per read call
 };
 
@@ -66,7 +67,7 @@ class FaultStorage final : public hal::Storage {
     if (it == blobs.end()) return Status::kNotFound;
     ++opens;
     reading_ = true;
-    source_.reset(&it->second, &faults);
+    source_.reset(&it->second, &faults, opens - 1 >= faults.fail_reads_from_open);
     *source = &source_;
     return Status::kOk;
   }
@@ -111,16 +112,16 @@ class FaultStorage final : public hal::Storage {
     bool failed = false;
   };
   struct Source final : ByteSource {
-    void reset(const std::vector<std::uint8_t>* b, const StorageFaults* f) {
+    void reset(const std::vector<std::uint8_t>* b, const StorageFaults* f, bool faulty) {
       blob = b;
       faults = f;
       pos = 0;
+      fail_at = faulty ? f->fail_read_at_byte : StorageFaults::kNever;
     }
     Status read(void* out, std::size_t n, std::size_t* got) override {
       *got = 0;
       std::size_t take = std::min({n, blob->size() - pos, faults->read_chunk});
-      if (faults->fail_read_at_byte != StorageFaults::kNever && take > 0 &&
-          pos + take > faults->fail_read_at_byte) {
+      if (fail_at != StorageFaults::kNever && take > 0 && pos + take > fail_at) {
         return Status::kIoError;
       }
       if (take > 0) std::memcpy(out, blob->data() + pos, take);
@@ -131,6 +132,7 @@ class FaultStorage final : public hal::Storage {
     const std::vector<std::uint8_t>* blob = nullptr;
     const StorageFaults* faults = nullptr;
     std::size_t pos = 0;
+    std::size_t fail_at = StorageFaults::kNever;
   };
 
   Sink sink_;
