@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "graph_fixture.hpp"
@@ -90,6 +91,33 @@ TEST_F(CliInsert, IntegratesAGraphAndWritesExportsIntoNewFolders) {
   EXPECT_TRUE(tree.readBinary(bt));
   EXPECT_GT(tree.getNumLeafNodes(), 0u);
   EXPECT_TRUE(std::filesystem::exists(ply));
+}
+
+// OctoMap's own graph2tree (octomap-tools) integrates the same graph with the same model and
+// writes the same pruned maximum-likelihood tree: the files must be identical.
+TEST_F(CliInsert, ExportedBtIsByteIdenticalToGraph2tree) {
+  const char* graph2tree = "/usr/bin/graph2tree";
+  if (!std::filesystem::exists(graph2tree)) GTEST_SKIP() << "octomap-tools not installed";
+  const std::string room = (dir_ / "room.graph").string();
+  const std::vector<std::uint8_t> bytes = test::room_graph_bytes();
+  std::ofstream(room, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()),
+             static_cast<std::streamsize>(bytes.size()));
+  const std::string ours = (dir_ / "ours.bt").string();
+  const std::string theirs = (dir_ / "theirs.bt").string();
+  const Outcome o =
+      run_cli("insert --graph " + room + " --res 0.1 --max-range 4 --export-bt " + ours);
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  const std::string command =
+      std::string(graph2tree) + " -i " + room + " -o " + theirs + " -res 0.1 -m 4 >/dev/null 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  auto read_all = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string a = read_all(ours), b = read_all(theirs);
+  EXPECT_GT(a.size(), 100u);
+  EXPECT_TRUE(a == b) << "revisit " << a.size() << " bytes, graph2tree " << b.size() << " bytes";
 }
 
 TEST_F(CliInsert, BadFlagValuesExitTwoWithOneLineNamingTheFlag) {
