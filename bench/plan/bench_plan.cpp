@@ -60,6 +60,7 @@ constexpr double kGoalBias = 0.05;
 constexpr double kStart[3] = {1.0, 1.0, 1.5};
 constexpr double kGoal[3] = {19.0, 11.0, 1.5};
 constexpr float kMapRes_m = 0.1f;
+unsigned g_cells_per_radius = 1;  // --cells-per-radius: grid tuning aid
 
 struct RunResult {
   double iter_per_s = 0;       // per second of thread CPU time
@@ -143,6 +144,7 @@ revisit::plan::PlannerConfig revisit_config(const BoxWorld& w, unsigned iteratio
   c.connection_radius_m = float(kRange_m);
   c.max_neighbours = 1024;
   c.grid_buckets = 4096;
+  c.grid_cells_per_radius = g_cells_per_radius;
   return c;
 }
 
@@ -276,6 +278,8 @@ int main(int argc, char** argv) {
       seeds = 1;
     } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
       seeds = unsigned(std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--cells-per-radius") && i + 1 < argc) {
+      g_cells_per_radius = unsigned(std::atoi(argv[++i]));
     } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
       only = argv[++i];
     } else if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc) {

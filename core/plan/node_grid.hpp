@@ -65,7 +65,7 @@ class NodeGrid {
 
   // Cost model for choosing between cells and a scan (measured on x86-64; only speed depends
   // on them, never results): one cell visit ~ this many slot distances.
-  static constexpr std::uint32_t kScanNodesPerCell = 4;
+  static constexpr std::uint32_t kScanNodesPerCell = 16;
   static constexpr std::uint32_t kScanNearestSlots = 512;
 
   struct CellKey {

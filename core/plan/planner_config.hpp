@@ -22,7 +22,7 @@ struct PlannerConfig {
   float connection_radius_m = 1.5f;   // fixed radius for choose-parent and rewiring
   std::uint32_t max_neighbours = 64;  // cap on neighbours examined per iteration (bounded work)
   std::uint32_t grid_buckets = 4096;  // neighbour-grid hash buckets, a power of two
-  std::uint32_t grid_cells_per_radius = 2;  // grid cell = connection radius / this, in [1, 8]
+  std::uint32_t grid_cells_per_radius = 1;  // grid cell = connection radius / this, in [1, 8]
   float min_rewire_gain_m = 1.0e-5f;        // rewire only when it shortens a path by more than this
   float min_step_m = 1.0e-4f;               // a sample closer than this to its nearest is dropped
 };
