@@ -14,6 +14,8 @@
 #include <string>
 
 #include "graph_fixture.hpp"
+#include "ports/linux/io/map_file_io.hpp"
+#include "ports/linux/io/voxel_sets.hpp"
 
 #ifndef REVISIT_CLI_PATH
 #error "REVISIT_CLI_PATH must name the revisit executable"
@@ -118,6 +120,25 @@ TEST_F(CliInsert, ExportedBtIsByteIdenticalToGraph2tree) {
   const std::string a = read_all(ours), b = read_all(theirs);
   EXPECT_GT(a.size(), 100u);
   EXPECT_TRUE(a == b) << "revisit " << a.size() << " bytes, graph2tree " << b.size() << " bytes";
+}
+
+TEST_F(CliInsert, SavedRvmHoldsTheSameVoxelsAsTheBtExport) {
+  const std::string rvm = (dir_ / "maps" / "small.rvm").string();
+  const std::string bt = (dir_ / "small.bt").string();
+  const Outcome o = run_cli("insert --graph " + graph_ + " --res 0.1 --max-range 5 --out " + rvm +
+                            " --export-bt " + bt);
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  EXPECT_NE(o.out.find("wrote " + rvm), std::string::npos) << o.out;
+  LoadedMap loaded;
+  std::string error;
+  ASSERT_TRUE(load_map_file(rvm, 0, &loaded, &error)) << error;
+  octomap::OcTree tree(0.1);
+  ASSERT_TRUE(tree.readBinary(bt));
+  const VoxelSets from_rvm = map_voxel_sets(loaded.map);
+  const VoxelSets from_bt = octree_voxel_sets(tree);
+  EXPECT_FALSE(from_rvm.free.empty());
+  EXPECT_EQ(from_rvm.occupied, from_bt.occupied);
+  EXPECT_EQ(from_rvm.free, from_bt.free);
 }
 
 TEST_F(CliInsert, BadFlagValuesExitTwoWithOneLineNamingTheFlag) {

@@ -14,6 +14,7 @@
 
 #include "core/map/dynamic_map.hpp"
 #include "ports/linux/io/map_export.hpp"
+#include "ports/linux/io/map_file_io.hpp"
 #include "ports/linux/io/voxel_sets.hpp"
 
 namespace revisit::io {
@@ -124,6 +125,50 @@ TEST_F(MapExport, AsciiPlyHasOneLinePerOccupiedVoxel) {
     if (line == "end_header") in_body = true;
   }
   EXPECT_EQ(lines_after_header, n);
+  std::remove(path.c_str());
+}
+
+TEST_F(MapExport, RvmFileRoundTripsEveryVoxelBitExactly) {
+  const std::string path = temp_path("map.rvm");
+  std::string error;
+  ASSERT_TRUE(save_map_file(map_, path, &error)) << error;
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp-" + std::to_string(::getpid())));
+  LoadedMap loaded;
+  ASSERT_TRUE(load_map_file(path, 0, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.map.stats().known_voxels, map_.stats().known_voxels);
+  std::uint64_t compared = 0;
+  map_.for_each_known_voxel([&](const map::VoxelKey& k, const map::Voxel& v) {
+    const map::Voxel* w = loaded.map.find_voxel(k);
+    ASSERT_NE(w, nullptr);
+    EXPECT_EQ(std::memcmp(w, &v, sizeof(v)), 0);
+    ++compared;
+  });
+  EXPECT_EQ(compared, map_.stats().known_voxels);
+  std::remove(path.c_str());
+}
+
+TEST_F(MapExport, FailedRvmSaveLeavesThePreviousFile) {
+  const std::string path = temp_path("keep.rvm");
+  std::string error;
+  ASSERT_TRUE(save_map_file(map_, path, &error)) << error;
+  map::DynamicMap other;  // not initialised: saving it fails
+  EXPECT_FALSE(save_map_file(other, path, &error));
+  EXPECT_FALSE(std::filesystem::exists(path + ".tmp-" + std::to_string(::getpid())));
+  LoadedMap loaded;
+  ASSERT_TRUE(load_map_file(path, 0, &loaded, &error)) << error;
+  EXPECT_EQ(loaded.map.stats().known_voxels, map_.stats().known_voxels);
+  std::remove(path.c_str());
+}
+
+TEST(MapFileIo, LoadingAMissingOrCorruptFileIsAnError) {
+  LoadedMap loaded;
+  std::string error;
+  EXPECT_FALSE(load_map_file("/nonexistent/map.rvm", 0, &loaded, &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+  const std::string path = temp_path("garbage.rvm");
+  std::ofstream(path, std::ios::binary) << "not a map at all, just some text";
+  EXPECT_FALSE(load_map_file(path, 0, &loaded, &error));
+  EXPECT_FALSE(error.empty());
   std::remove(path.c_str());
 }
 

@@ -11,6 +11,7 @@
 #include "ports/linux/cli/command.hpp"
 #include "ports/linux/cli/progress.hpp"
 #include "ports/linux/io/map_export.hpp"
+#include "ports/linux/io/map_file_io.hpp"
 #include "ports/linux/io/scan_graph_reader.hpp"
 
 namespace revisit::cli {
@@ -56,10 +57,6 @@ void declare(FlagSet& flags) {
 
 int run(CommandContext& context) {
   const FlagSet& flags = context.flags;
-  if (!flags.get_string("out").empty()) {
-    return usage_error(context, "out",
-                       "saving .rvm maps is not available yet (persistence is not merged)");
-  }
   const std::string graph_path = flags.get_string("graph");
   const double res_m = flags.get_double("res");
   const double max_range_m = flags.get_double("max-range");
@@ -164,6 +161,11 @@ int run(CommandContext& context) {
       static_cast<unsigned long long>(st.dropped_updates));
 
   std::string error;
+  const std::string out_path = flags.get_string("out");
+  if (!out_path.empty()) {
+    if (!io::save_map_file(map, out_path, &error)) return failure(context, error);
+    context.outputs.wrote(out_path, "Revisit map, " + std::to_string(st.blocks_used) + " blocks");
+  }
   const std::string bt_path = flags.get_string("export-bt");
   if (!bt_path.empty()) {
     io::ExportCounts counts;
