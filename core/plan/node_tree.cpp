@@ -145,6 +145,13 @@ void NodeTree::propagate_costs(NodeIndex top) {
   }
 }
 
+NodeIndex NodeTree::preorder_next(NodeIndex i) const {
+  if (!live(i)) return kNoNode;
+  if (nodes_[i].first_child != kNoNode) return nodes_[i].first_child;
+  while (i != root_ && nodes_[i].next_sibling == kNoNode) i = nodes_[i].parent;
+  return i == root_ ? kNoNode : nodes_[i].next_sibling;
+}
+
 Status NodeTree::remove_subtree(NodeIndex top) {
   if (!live(top) || top == root_) return Status::kInvalidArgument;
   unlink_from_parent(top);

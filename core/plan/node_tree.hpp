@@ -65,6 +65,10 @@ class NodeTree {
   bool is_ancestor(NodeIndex ancestor, NodeIndex node) const;
   std::uint32_t depth(NodeIndex node) const;
 
+  // Pre-order walk from the root (every parent before its children, e.g. for score
+  // recursion): for (i = root(); i != kNoNode; i = preorder_next(i)). O(1) amortised, no stack.
+  NodeIndex preorder_next(NodeIndex node) const;
+
   // Iteration: for (i = 0; i < slot_count(); ++i) if (live(i)) ... ; children through
   // node(i).first_child / next_sibling.
   bool live(NodeIndex i) const { return i < high_water_ && (nodes_[i].flags & Node::kInUse) != 0; }

@@ -120,6 +120,24 @@ TEST_F(TreeFixture, RemoveSubtreeFreesNodeAndDescendantsOnly) {
   EXPECT_EQ(tree.node(tree.root()).first_child, other);
 }
 
+TEST_F(TreeFixture, PreorderWalkVisitsEveryNodeOnceParentsFirst) {
+  const NodeIndex a = tree.add_leaf(tree.root(), {1, 0, 0});
+  const NodeIndex b = tree.add_leaf(a, {2, 0, 0});
+  tree.add_leaf(b, {3, 0, 0});
+  tree.add_leaf(a, {1, 1, 0});
+  tree.add_leaf(tree.root(), {-1, 0, 0});
+  std::vector<bool> seen(tree.slot_count(), false);
+  std::uint32_t count = 0;
+  for (NodeIndex i = tree.root(); i != kNoNode; i = tree.preorder_next(i)) {
+    ASSERT_LT(count, tree.size());
+    EXPECT_FALSE(seen[i]);
+    if (i != tree.root()) EXPECT_TRUE(seen[tree.node(i).parent]);
+    seen[i] = true;
+    ++count;
+  }
+  EXPECT_EQ(count, tree.size());
+}
+
 TEST(NodeTree, InitRefusesZeroAndTooLargeCapacity) {
   std::vector<std::uint8_t> buffer(1024);
   MemoryArena arena(buffer.data(), buffer.size());
