@@ -131,7 +131,9 @@ TEST_F(TreeFixture, PreorderWalkVisitsEveryNodeOnceParentsFirst) {
   for (NodeIndex i = tree.root(); i != kNoNode; i = tree.preorder_next(i)) {
     ASSERT_LT(count, tree.size());
     EXPECT_FALSE(seen[i]);
-    if (i != tree.root()) EXPECT_TRUE(seen[tree.node(i).parent]);
+    if (i != tree.root()) {
+      EXPECT_TRUE(seen[tree.node(i).parent]);
+    }
     seen[i] = true;
     ++count;
   }
