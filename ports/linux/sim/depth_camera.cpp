@@ -10,12 +10,6 @@ namespace {
 
 constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
 
-Eigen::Vector3d rotate_yaw(const Eigen::Vector3d& v, double yaw) {
-  const double c = std::cos(yaw);
-  const double s = std::sin(yaw);
-  return {c * v.x() - s * v.y(), s * v.x() + c * v.y(), v.z()};
-}
-
 }  // namespace
 
 DepthCamera::DepthCamera(const World& world, const DepthCameraConfig& config,
@@ -91,13 +85,18 @@ Status DepthCamera::capture_at(const hal::Pose& nominal, hal::Vec3f* points, std
   out.max_range_m = static_cast<float>(config_.max_range_m);
   out.stamp_us = clock_ != nullptr ? clock_->now_us() : 0;
   Status status = Status::kOk;
+  boxes_within_range(world_, truth_.true_position, config_.max_range_m, &candidates_);
+  const double ct = std::cos(truth_.true_yaw_rad), st = std::sin(truth_.true_yaw_rad);
+  const double cn = std::cos(nominal_yaw), sn = std::sin(nominal_yaw);
   for (const Eigen::Vector3d& ray : rays_) {
     if (out.count == capacity) {
       status = Status::kCapacity;
       break;
     }
-    const Eigen::Vector3d true_dir = rotate_yaw(ray, truth_.true_yaw_rad);
-    const RayHit hit = cast_ray(world_, truth_.true_position, true_dir, config_.max_range_m);
+    const Eigen::Vector3d true_dir(ct * ray.x() - st * ray.y(), st * ray.x() + ct * ray.y(),
+                                   ray.z());
+    const RayHit hit = cast_ray(world_, candidates_.data(), candidates_.size(),
+                                truth_.true_position, true_dir, config_.max_range_m);
     double range = miss_range;
     if (hit.hit) {
       range = hit.t + gaussian(rng_, range_sigma);
@@ -106,7 +105,9 @@ Status DepthCamera::capture_at(const hal::Pose& nominal, hal::Vec3f* points, std
     } else {
       ++out.misses;
     }
-    const Eigen::Vector3d p = nominal_position + rotate_yaw(ray * range, nominal_yaw);
+    const Eigen::Vector3d p =
+        nominal_position +
+        range * Eigen::Vector3d(cn * ray.x() - sn * ray.y(), sn * ray.x() + cn * ray.y(), ray.z());
     points[out.count++] =
         hal::Vec3f{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
   }

@@ -75,6 +75,7 @@ class DepthCamera final : public hal::DepthSensor {
   const hal::Clock* clock_;
   Rng rng_;
   std::vector<Eigen::Vector3d> rays_;
+  std::vector<int> candidates_;  // boxes within range of this scan's true origin
   ScanTruth truth_;
 };
 

@@ -1,5 +1,6 @@
 #pragma once
 #include <Eigen/Core>
+#include <vector>
 
 #include "ports/linux/sim/world.hpp"
 
@@ -22,5 +23,15 @@ struct RayHit {
 // Nearest present box along the ray within t_max (dir need not be unit; t is in its units).
 RayHit cast_ray(const World& world, const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
                 double t_max);
+
+// Same, against only the boxes listed in candidates[0..count) (indices into World::boxes, all
+// present): for callers that cull boxes once per scan.
+RayHit cast_ray(const World& world, const int* candidates, std::size_t count,
+                const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_max);
+
+// Present boxes that a ray from `origin` of length <= range can reach: the box's nearest point
+// is within range. Appends their indices to *out (cleared first).
+void boxes_within_range(const World& world, const Eigen::Vector3d& origin, double range,
+                        std::vector<int>* out);
 
 }  // namespace revisit::sim
