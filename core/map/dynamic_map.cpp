@@ -255,13 +255,46 @@ inline void start_run(std::uint32_t left, std::uint32_t to_boundary, std::uint32
 void DynamicMap::trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
                            const std::int32_t kb[3], bool hit_end) {
   const VoxelRay ray(a, b, ka, kb);
+  const unsigned signs = (ray.step_of(0) > 0 ? 1u : 0u) | (ray.step_of(1) > 0 ? 2u : 0u) |
+                         (ray.step_of(2) > 0 ? 4u : 0u);
+  switch (signs) {
+    case 0:
+      trace_ray_signed<false, false, false>(ray, hit_end);
+      break;
+    case 1:
+      trace_ray_signed<true, false, false>(ray, hit_end);
+      break;
+    case 2:
+      trace_ray_signed<false, true, false>(ray, hit_end);
+      break;
+    case 3:
+      trace_ray_signed<true, true, false>(ray, hit_end);
+      break;
+    case 4:
+      trace_ray_signed<false, false, true>(ray, hit_end);
+      break;
+    case 5:
+      trace_ray_signed<true, false, true>(ray, hit_end);
+      break;
+    case 6:
+      trace_ray_signed<false, true, true>(ray, hit_end);
+      break;
+    default:
+      trace_ray_signed<true, true, true>(ray, hit_end);
+      break;
+  }
+}
+
+// Directions are template parameters so every rotate and shift is by a constant.
+template <bool PX, bool PY, bool PZ>
+void DynamicMap::trace_ray_signed(const VoxelRay& ray, bool hit_end) {
   const std::int32_t* k = ray.key();
   std::int32_t bx = k[0] >> 3;
   std::int32_t by = k[1] >> 3;
   std::int32_t bz = k[2] >> 3;
-  const std::int32_t sx = ray.step_of(0);
-  const std::int32_t sy = ray.step_of(1);
-  const std::int32_t sz = ray.step_of(2);
+  constexpr std::int32_t sx = PX ? 1 : -1;
+  constexpr std::int32_t sy = PY ? 1 : -1;
+  constexpr std::int32_t sz = PZ ? 1 : -1;
   const std::uint32_t lx = static_cast<std::uint32_t>(k[0] & 7);
   const std::uint32_t ly = static_cast<std::uint32_t>(k[1] & 7);
   const std::uint32_t lz = static_cast<std::uint32_t>(k[2] & 7);
@@ -276,8 +309,8 @@ void DynamicMap::trace_ray(const double a[3], const double b[3], const std::int3
   const double dtx = ray.t_delta(0);
   const double dty = ray.t_delta(1);
   const double dtz = ray.t_delta(2);
-  const unsigned rot_x = sx > 0 ? 1u : 63u;
-  const unsigned rot_y = sy > 0 ? 8u : 56u;
+  constexpr unsigned rot_x = PX ? 1u : 63u;
+  constexpr unsigned rot_y = PY ? 8u : 56u;
   int active = (ray.left(0) != 0) + (ray.left(1) != 0) + (ray.left(2) != 0);
 
   std::uint64_t* const spare = scan_blocks_[scan_capacity_].miss;

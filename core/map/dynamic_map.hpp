@@ -9,6 +9,7 @@
 #include "core/map/map_types.hpp"
 #include "core/map/occupancy_params.hpp"
 #include "core/map/voxel.hpp"
+#include "core/map/voxel_ray.hpp"
 
 namespace revisit::map {
 
@@ -207,6 +208,8 @@ class DynamicMap final : public OccupancyQuery {
                           float max_range_m);
   void trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
                  const std::int32_t kb[3], bool hit_end);
+  template <bool PX, bool PY, bool PZ>
+  void trace_ray_signed(const VoxelRay& ray, bool hit_end);
   void flush_scan();
   void apply_block(const ScanBlock& sb);
 

@@ -153,3 +153,29 @@ TEST(Capacity, WorksWithoutTheBlockCache) {
 
 }  // namespace
 }  // namespace revisit::map
+
+namespace revisit::map {
+namespace {
+
+TEST(Capacity, DroppedUpdatesCountEveryLostVoxelUpdate) {
+  MapConfig c = test::small_config();
+  c.block_capacity = 1;
+  test::OwnedMap om(c);
+  // Voxels 1..29 on x get a miss, 30 a hit; block 0 holds x = 0..7, so 7 updates land and
+  // 22 misses + 1 hit are dropped.
+  const Eigen::Vector3f o = test::centre({1, 1, 1}, 0.1f);
+  const Eigen::Vector3f p = test::centre({30, 1, 1}, 0.1f);
+  EXPECT_EQ(om.map.insert_scan(o, &p, 1, 10.0f), Status::kCapacity);
+  EXPECT_EQ(om.map.stats().dropped_updates, 23u);
+  EXPECT_EQ(om.map.stats().known_voxels, 7u);
+  // Back into the pool after the dropped stretch: x = 9..0 on the way back.
+  const Eigen::Vector3f q = test::centre({-20, 1, 1}, 0.1f);
+  const Eigen::Vector3f far = test::centre({12, 1, 1}, 0.1f);
+  EXPECT_EQ(om.map.insert_scan(far, &q, 1, 10.0f), Status::kCapacity);
+  // Misses at x = 12..-19 (32), of which x = 0..7 land (8): 24 + 1 hit dropped.
+  EXPECT_EQ(om.map.stats().dropped_updates, 23u + 25u);
+  EXPECT_EQ(om.map.stats().known_voxels, 8u);
+}
+
+}  // namespace
+}  // namespace revisit::map
