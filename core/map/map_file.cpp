@@ -69,83 +69,6 @@ bool is_stored(const Voxel& v) {
   return v.log_odds != kUnknownLogOdds || v.last_session != 0 || v.markov != 0;
 }
 
-bool key_less(const VoxelKey& a, const VoxelKey& b) {
-  if (a.x != b.x) return a.x < b.x;
-  if (a.y != b.y) return a.y < b.y;
-  return a.z < b.z;
-}
-
-// ---- blocks in key order, without memory ----------------------------------------------------
-
-// Calls f(block index) for every block in increasing key order. Each round scans all blocks and
-// keeps the kSortBatch smallest keys above the last one emitted in a max-heap: time
-// O(n^2 / kSortBatch * log kSortBatch), 2 KiB of stack, no allocation.
-constexpr std::uint32_t kSortBatch = 128;
-struct KeyRef {
-  VoxelKey key;
-  std::uint32_t index;
-};
-
-void sift_down(KeyRef* heap, std::uint32_t i, std::uint32_t size) {
-  for (;;) {
-    std::uint32_t largest = i;
-    const std::uint32_t l = 2 * i + 1;
-    const std::uint32_t r = l + 1;
-    if (l < size && key_less(heap[largest].key, heap[l].key)) largest = l;
-    if (r < size && key_less(heap[largest].key, heap[r].key)) largest = r;
-    if (largest == i) return;
-    const KeyRef t = heap[i];
-    heap[i] = heap[largest];
-    heap[largest] = t;
-    i = largest;
-  }
-}
-
-void sift_up(KeyRef* heap, std::uint32_t i) {
-  while (i > 0) {
-    const std::uint32_t parent = (i - 1) / 2;
-    if (!key_less(heap[parent].key, heap[i].key)) return;
-    const KeyRef t = heap[i];
-    heap[i] = heap[parent];
-    heap[parent] = t;
-    i = parent;
-  }
-}
-
-template <typename F>
-void for_each_block_in_key_order(const DynamicMap& map, F&& f) {
-  const std::uint32_t n = map.block_count();
-  KeyRef heap[kSortBatch];
-  bool have_last = false;
-  VoxelKey last{};
-  std::uint32_t emitted = 0;
-  while (emitted < n) {
-    std::uint32_t size = 0;
-    for (std::uint32_t i = 0; i < n; ++i) {
-      const VoxelKey k = map.block_key(i);
-      if (have_last && !key_less(last, k)) continue;
-      if (size < kSortBatch) {
-        heap[size] = {k, i};
-        sift_up(heap, size++);
-      } else if (key_less(k, heap[0].key)) {
-        heap[0] = {k, i};
-        sift_down(heap, 0, size);
-      }
-    }
-    if (size == 0) return;  // only if the map held a key twice, which its index prevents
-    for (std::uint32_t end = size; end > 1; --end) {
-      const KeyRef t = heap[0];
-      heap[0] = heap[end - 1];
-      heap[end - 1] = t;
-      sift_down(heap, 0, end - 1);
-    }
-    for (std::uint32_t j = 0; j < size; ++j) f(heap[j].index);
-    last = heap[size - 1].key;
-    have_last = true;
-    emitted += size;
-  }
-}
-
 // ---- writing ----------------------------------------------------------------------------------
 
 // Buffers bytes for a sink (or, with no sink, only measures them) and keeps their CRC.
@@ -191,10 +114,10 @@ class PayloadWriter {
   Status status_ = Status::kOk;
 };
 
-// Writes every block record in key order; returns the number of known voxels written.
+// Writes every block record in allocation order; returns the number of known voxels written.
 std::uint64_t write_payload(const DynamicMap& map, PayloadWriter& out) {
   std::uint64_t known = 0;
-  for_each_block_in_key_order(map, [&](std::uint32_t i) {
+  for (std::uint32_t i = 0; i < map.block_count(); ++i) {
     const VoxelKey key = map.block_key(i);
     const Voxel* v = map.block_voxels(i);
     std::uint8_t head[kMapFileBlockHeaderBytes] = {};
@@ -214,7 +137,7 @@ std::uint64_t write_payload(const DynamicMap& map, PayloadWriter& out) {
       out.put(b, sizeof b);
       if (is_known(v[j])) ++known;
     }
-  });
+  }
   return known;
 }
 
@@ -235,6 +158,8 @@ void encode_header(const MapFileHeader& h, std::uint8_t out[kMapFileHeaderBytes]
   put_u64(out + 48, h.known_voxels);
   put_u64(out + 56, h.payload_bytes);
   put_u32(out + 64, h.payload_crc);
+  put_u32(out + 68, h.saved_hash);
+  put_u32(out + 72, h.saved_probe);
   put_u32(out + kMapFileHeaderCrcOffset, crc32(out, kMapFileHeaderCrcOffset));
 }
 
@@ -290,7 +215,7 @@ Status decode_header(const std::uint8_t raw[kMapFileHeaderBytes], MapFileHeader&
   if (get_u32(raw + kMapFileHeaderCrcOffset) != crc32(raw, kMapFileHeaderCrcOffset)) {
     return Status::kCorrupt;
   }
-  for (std::size_t i = 68; i < kMapFileHeaderCrcOffset; ++i) {
+  for (std::size_t i = 76; i < kMapFileHeaderCrcOffset; ++i) {
     if (raw[i] != 0) return Status::kCorrupt;
   }
   MapFileHeader d;
@@ -306,6 +231,8 @@ Status decode_header(const std::uint8_t raw[kMapFileHeaderBytes], MapFileHeader&
   d.known_voxels = get_u64(raw + 48);
   d.payload_bytes = get_u64(raw + 56);
   d.payload_crc = get_u32(raw + 64);
+  d.saved_hash = get_u32(raw + 68);
+  d.saved_probe = get_u32(raw + 72);
   const std::uint64_t blocks = d.block_count;
   if (get_u32(raw + 44) != kMapFileVoxelBytes || d.session_counter > kMaxSessionCounter ||
       d.known_voxels > blocks * kBlockVoxels ||
@@ -420,16 +347,12 @@ Status verify_impl(ByteSource& source, const DynamicMap& target, MapFileHeader& 
   const FixedLogOdds& fixed = target.fixed_log_odds();
   PayloadReader in(source);
   std::uint64_t known = 0;
-  bool have_prev = false;
-  VoxelKey prev{};
   for (std::uint32_t i = 0; i < h.block_count; ++i) {
     if (in.bytes() + kMapFileBlockHeaderBytes > h.payload_bytes) return Status::kCorrupt;
     BlockHead b;
     s = read_block_head(in, b);
     if (s != Status::kOk) return s;
-    if (!block_in_range(b.key) || (have_prev && !key_less(prev, b.key))) return Status::kCorrupt;
-    prev = b.key;
-    have_prev = true;
+    if (!block_in_range(b.key)) return Status::kCorrupt;
     if (in.bytes() + std::uint64_t{b.stored} * kMapFileVoxelBytes > h.payload_bytes) {
       return Status::kCorrupt;
     }
@@ -469,12 +392,19 @@ Status restore_impl(DynamicMap& map, ByteSource& source, const MapFileHeader& h,
       block[j] = v;
       return Status::kOk;
     });
-    if (s == Status::kOk) s = map.restore_block(b.key, block);
+    if (s != Status::kOk) break;
+    // A repeated key (only a forged file has one) would overwrite the earlier block.
+    const VoxelKey probe{b.key.x * kBlockDim + 1, b.key.y * kBlockDim + 1, b.key.z * kBlockDim + 1};
+    if (map.find_voxel(probe) != nullptr) {
+      s = Status::kCorrupt;
+      break;
+    }
+    s = map.restore_block(b.key, block);
   }
   if (s == Status::kOk && (in.bytes() != h.payload_bytes || in.crc() != h.payload_crc)) {
     s = Status::kIoError;
   }
-  if (s == Status::kTruncated || s == Status::kCorrupt) s = Status::kIoError;
+  if (s == Status::kTruncated) s = Status::kIoError;
   if (s != Status::kOk) map.clear();
   return s;
 }
@@ -508,6 +438,9 @@ Status save_map(const DynamicMap& map, ByteSink& sink) {
   h.session_counter = map.current_session();
   h.block_count = map.block_count();
   h.saved_capacity = map.config().block_capacity;
+  h.saved_hash = map.config().hash_capacity != 0 ? map.config().hash_capacity
+                                                 : 2 * map.config().block_capacity;
+  h.saved_probe = map.config().max_probe;
   h.known_voxels = known;
   h.payload_bytes = measure.bytes();
   h.payload_crc = measure.crc();
@@ -555,6 +488,8 @@ MapConfig config_for(const MapFileHeader& header) {
   c.block_capacity =
       header.saved_capacity > header.block_count ? header.saved_capacity : header.block_count;
   if (c.block_capacity == 0) c.block_capacity = 1;
+  c.hash_capacity = header.saved_hash >= c.block_capacity ? header.saved_hash : 0;
+  if (header.saved_probe != 0) c.max_probe = header.saved_probe;
   return c;
 }
 

@@ -14,17 +14,20 @@
 //      16   16 params           f32 prob_hit, prob_miss, clamp_min, clamp_max
 //      32    4 session_counter  u32, the last session begun (<= 65535)
 //      36    4 block_count      u32, blocks in the payload = block capacity the loader needs
-//      40    4 saved_capacity   u32, block capacity of the map that was saved (informational)
+//      40    4 saved_capacity   u32, block capacity of the map that was saved
 //      44    4 voxel_bytes      u32, 8 (bytes per stored voxel)
 //      48    8 known_voxels     u64, voxels that are not unknown
 //      56    8 payload_bytes    u64, bytes after the header
 //      64    4 payload_crc      u32, CRC-32 (core/common/crc32.hpp) of the payload
-//      68   24 reserved         zero
+//      68    4 saved_hash       u32, requested index slots of that map (0 resolved to 2 x capacity)
+//      72    4 saved_probe      u32, its longest probe (MapConfig::max_probe)
+//      76   16 reserved         zero
 //      92    4 header_crc       u32, CRC-32 of bytes 0..91
 //
-//   Payload: block_count block records in strictly increasing order of block key (x, then y,
-//   then z, signed); this order makes the file canonical (one map, one byte string) and lets a
-//   reader reject duplicate blocks without memory. A block record is
+//   Payload: block_count block records in the map's allocation order (block_key(0), (1), ...).
+//   Restoring them in that order into a map of the same index geometry (capacity, hash slots,
+//   max probe: config_for()) rebuilds the identical index, so a load can never run out of probe
+//   length where the saved map did not, and block iteration order survives too. A block record is
 //       12 bytes  block key: i32 x, y, z (voxel = 8 * block + local)
 //       64 bytes  stored mask: bit (j & 7) of byte (j >> 3) is set when voxel j (local_index())
 //                 is stored; a clear bit means the voxel is exactly kUnknownVoxel
@@ -34,10 +37,13 @@
 // Loading validates the whole file before it touches the map (first pass: header, structure,
 // every voxel's fields against the map's model, CRCs, exact end), then clears the map and
 // restores it (second pass over the same bytes). Any failure of the first pass leaves the map
-// exactly as it was. The second pass re-checks the CRC; it can fail only if the medium changes
-// or fails between the passes, or if the target's block index runs out of probe length (a hash
-// capacity close to the block count); the map is then left empty (consistent) and the status
-// says why. Saving and loading allocate nothing and use about 6 KiB of stack.
+// exactly as it was. The second pass can still fail, and then leaves the map empty (consistent)
+// with a status saying why, in three cases only: the medium fails or changes between the passes
+// (kIoError; the second pass re-checks the CRC); the file repeats a block key, which a reader
+// cannot see without memory and only a forged file with valid CRCs can do (kCorrupt); or the
+// target's index geometry differs from the saved map's and runs out of probe length (kCapacity;
+// use config_for() to avoid it). Saving and loading allocate nothing; loading uses about 5 KiB
+// of stack.
 #include <cstddef>
 #include <cstdint>
 
@@ -68,6 +74,8 @@ struct MapFileHeader {
   std::uint32_t session_counter = 0;
   std::uint32_t block_count = 0;
   std::uint32_t saved_capacity = 0;
+  std::uint32_t saved_hash = 0;
+  std::uint32_t saved_probe = 0;
   std::uint64_t known_voxels = 0;
   std::uint64_t payload_bytes = 0;
   std::uint32_t payload_crc = 0;
@@ -88,7 +96,8 @@ Status save_map(const DynamicMap& map, hal::Storage& storage, const char* name);
 // kCorrupt, kVersion, kIoError. Lets a tool size and configure a map before loading into it.
 Status read_map_header(ByteSource& source, MapFileHeader& header);
 
-// A config able to hold the file: its resolution and params, capacity for all its blocks.
+// The config of the saved map as far as the file knows it: resolution, params, block capacity
+// (at least block_count), hash slots and max probe; other fields default.
 MapConfig config_for(const MapFileHeader& header);
 
 // First pass only: checks the whole file against `target` without changing anything.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/persist/persist_util.hpp"
+#include "tests/support/map_invariants.hpp"
 #include "tests/support/map_snapshot.hpp"
 
 namespace revisit::test {
@@ -202,9 +203,11 @@ TEST_F(Crafted, ASaturatedCounterIsCorrupt) {
   EXPECT_TRUE(target_unchanged());
 }
 
-TEST_F(Crafted, BlocksOutOfKeyOrderOrRepeatedAreCorrupt) {
+// The one structural fault the first pass cannot see without memory: only the second pass
+// finds a repeated block key. It reports kCorrupt and leaves the target empty, never half-loaded.
+TEST_F(Crafted, ARepeatedBlockIsCorruptAndLeavesTheTargetEmpty) {
   std::vector<std::uint8_t> f = file;
-  // Second block's key := first block's key (a duplicate).
+  // Second block's key := first block's key.
   std::size_t second = kH + map::kMapFileBlockHeaderBytes;
   std::uint32_t stored = 0;
   for (std::size_t i = 0; i < map::kMapFileMaskBytes; ++i) {
@@ -212,8 +215,13 @@ TEST_F(Crafted, BlocksOutOfKeyOrderOrRepeatedAreCorrupt) {
   }
   second += std::size_t{stored} * map::kMapFileVoxelBytes;
   std::copy(f.begin() + kH, f.begin() + kH + 12, f.begin() + static_cast<long>(second));
-  EXPECT_EQ(load_resealed(f), Status::kCorrupt);
-  EXPECT_TRUE(target_unchanged());
+  reseal(f);
+  SpanSource probe(f);
+  EXPECT_EQ(map::verify_map_file(probe, target.map), Status::kOk);
+  EXPECT_EQ(load(f), Status::kCorrupt);
+  EXPECT_EQ(target.map.block_count(), 0u);
+  EXPECT_EQ(target.map.stats().known_voxels, 0u);
+  EXPECT_EQ(check_map_invariants(target.map), "");
 }
 
 TEST_F(Crafted, BlockKeyBeyondTheExtentIsCorrupt) {
@@ -240,7 +248,7 @@ TEST_F(Crafted, WrongKnownVoxelCountIsCorrupt) {
 
 TEST_F(Crafted, NonZeroReservedHeaderBytesAreCorrupt) {
   std::vector<std::uint8_t> f = file;
-  f[70] = 1;
+  f[80] = 1;
   EXPECT_EQ(load_resealed(f), Status::kCorrupt);
   EXPECT_TRUE(target_unchanged());
 }

@@ -79,6 +79,8 @@ TEST(MapFileRoundTrip, HeaderDescribesTheMap) {
   EXPECT_EQ(h.resolution_m, 0.2f);
   EXPECT_EQ(h.block_count, a.map.block_count());
   EXPECT_EQ(h.saved_capacity, 64u);
+  EXPECT_EQ(h.saved_hash, 128u);  // 0 in the config = 2 x capacity
+  EXPECT_EQ(h.saved_probe, a.map.config().max_probe);
   EXPECT_EQ(h.session_counter, a.map.current_session());
   EXPECT_EQ(h.known_voxels, a.map.stats().known_voxels);
   EXPECT_EQ(h.payload_bytes, file.size() - map::kMapFileHeaderBytes);
@@ -118,8 +120,7 @@ TEST(MapFileRoundTrip, ShortReadsOfAnySizeLoadTheSameMap) {
   }
 }
 
-// More blocks than one round of the allocation-free key sort (128), in scattered order.
-TEST(MapFileRoundTrip, ManyBlocksAreWrittenInKeyOrderAndRoundTrip) {
+TEST(MapFileRoundTrip, ManyBlocksRoundTripInTheirAllocationOrder) {
   TestMap a(persist_config(2048));
   Rng rng(99);
   for (int i = 0; i < 6; ++i) {
@@ -129,6 +130,34 @@ TEST(MapFileRoundTrip, ManyBlocksAreWrittenInKeyOrderAndRoundTrip) {
   ASSERT_GT(a.map.block_count(), 300u);
   const std::vector<std::uint8_t> file = saved_bytes(a.map);
   TestMap b(persist_config(2048));
+  ASSERT_EQ(load_bytes(b.map, file), Status::kOk);
+  EXPECT_EQ(MapSnapshot::of(b.map), MapSnapshot::of(a.map));
+  EXPECT_EQ(saved_bytes(b.map), file);
+  for (std::uint32_t i = 0; i < a.map.block_count(); ++i) {
+    ASSERT_EQ(b.map.block_key(i), a.map.block_key(i)) << i;
+  }
+}
+
+// A map whose index is as tight as it gets (one probe, as many slots as blocks) was filled in an
+// order that fitted; restoring in the saved (allocation) order into the same geometry rebuilds
+// the same index, so the load cannot run out of probes.
+TEST(MapFileRoundTrip, AMapWithATightIndexLoadsIntoItsOwnGeometry) {
+  map::MapConfig tight = persist_config(16);
+  tight.hash_capacity = 16;
+  tight.max_probe = 1;
+  TestMap a(tight);
+  Rng rng(17);
+  for (int i = 0; i < 6; ++i) {
+    (void)random_scan(a.map, rng, Eigen::Vector3f(0.0f, 0.0f, 0.0f), 30, 8.0f);
+  }
+  ASSERT_GT(a.map.stats().dropped_updates, 0u);  // the index or pool really was full
+  const std::vector<std::uint8_t> file = saved_bytes(a.map);
+  SpanSource src(file);
+  map::MapFileHeader h;
+  ASSERT_EQ(map::read_map_header(src, h), Status::kOk);
+  EXPECT_EQ(h.saved_hash, 16u);
+  EXPECT_EQ(h.saved_probe, 1u);
+  TestMap b(map::config_for(h));
   ASSERT_EQ(load_bytes(b.map, file), Status::kOk);
   EXPECT_EQ(MapSnapshot::of(b.map), MapSnapshot::of(a.map));
   EXPECT_EQ(saved_bytes(b.map), file);
