@@ -74,3 +74,36 @@ TEST(DynamicRedraw, AbsentBoxesAreNotOccupied) {
 
 }  // namespace
 }  // namespace revisit::sim
+
+namespace revisit::sim {
+namespace {
+
+World slab(double x0) {
+  World w;
+  w.boxes.push_back(WorldBox{"slab", {x0, -1, -1}, {x0 + 1, 1, 1}, true, 0.5, 1});
+  w.reset_presence();
+  return w;
+}
+
+TEST(VoxelTruth, VoxelHoldingPartOfABoxIsOccupied) {
+  const World w = slab(2.05);  // surface mid-voxel, as in the built-in worlds
+  EXPECT_TRUE(w.voxel_occupied(20, 0, 0, 0.1));
+  EXPECT_FALSE(w.voxel_occupied(19, 0, 0, 0.1));
+  EXPECT_TRUE(w.voxel_occupied(25, -10, -10, 0.1));
+  EXPECT_FALSE(w.voxel_occupied(25, 10, 0, 0.1));  // y from 1.0: touches the face only
+}
+
+TEST(VoxelTruth, TouchingOnlyAFaceIsFree) {
+  const World w = slab(2.0);
+  EXPECT_FALSE(w.voxel_occupied(19, 0, 0, 0.1));
+  EXPECT_TRUE(w.voxel_occupied(20, 0, 0, 0.1));
+}
+
+TEST(VoxelTruth, AbsentBoxesAreFree) {
+  World w = slab(2.0);
+  w.present[0] = 0;
+  EXPECT_FALSE(w.voxel_occupied(20, 0, 0, 0.1));
+}
+
+}  // namespace
+}  // namespace revisit::sim

@@ -59,6 +59,21 @@ bool World::occupied(const Eigen::Vector3d& p) const {
   return false;
 }
 
+bool World::cube_occupied(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const {
+  constexpr double kMinOverlap_m = 1e-6;
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    if (!is_present(i)) continue;
+    const Eigen::Vector3d overlap = hi.cwiseMin(boxes[i].max) - lo.cwiseMax(boxes[i].min);
+    if ((overlap.array() > kMinOverlap_m).all()) return true;
+  }
+  return false;
+}
+
+bool World::voxel_occupied(std::int32_t kx, std::int32_t ky, std::int32_t kz, double res_m) const {
+  const Eigen::Vector3d lo(kx * res_m, ky * res_m, kz * res_m);
+  return cube_occupied(lo, lo + Eigen::Vector3d::Constant(res_m));
+}
+
 double squared_distance_to_box(const Eigen::Vector3d& p, const Eigen::Vector3d& lo,
                                const Eigen::Vector3d& hi) {
   const Eigen::Vector3d nearest = p.cwiseMax(lo).cwiseMin(hi);

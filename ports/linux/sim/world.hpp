@@ -52,6 +52,13 @@ struct World {
   void bounds(Eigen::Vector3d* lo, Eigen::Vector3d* hi) const;
   // True if the point lies inside (or on) any present box.
   bool occupied(const Eigen::Vector3d& p) const;
+  // Ground truth for a voxel: true if any present box overlaps the cube [lo, hi] with positive
+  // volume (more than 1 micrometre on every axis), so a voxel that a surface only touches on
+  // its face is free, and a voxel holding part of a box is occupied.
+  bool cube_occupied(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) const;
+  // The same for voxel (kx, ky, kz) of a grid with resolution res_m (voxel k spans
+  // [k * res, (k + 1) * res), as map::VoxelKey).
+  bool voxel_occupied(std::int32_t kx, std::int32_t ky, std::int32_t kz, double res_m) const;
 };
 
 // Squared distance from p to the closed box [lo, hi] (0 inside).
