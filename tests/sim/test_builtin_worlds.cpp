@@ -143,3 +143,34 @@ TEST(BuiltinWorlds, MappingWallIsOneByTenByTenVoxels) {
 
 }  // namespace
 }  // namespace revisit::sim
+
+namespace revisit::sim {
+namespace {
+
+TEST(BuiltinWorlds, DynamicObjectsAreSeparateAndRestOnTheFloor) {
+  for (const std::string name : {"empty-room-dynamic", "four-rooms-dynamic", "apartment-dynamic"}) {
+    const World w = load(name);
+    std::vector<const WorldBox*> objects;
+    for (const WorldBox& b : w.boxes) {
+      if (b.dynamic) objects.push_back(&b);
+    }
+    for (std::size_t i = 0; i < objects.size(); ++i) {
+      for (std::size_t j = i + 1; j < objects.size(); ++j) {
+        const Eigen::Vector3d overlap =
+            objects[i]->max.cwiseMin(objects[j]->max) - objects[i]->min.cwiseMax(objects[j]->min);
+        EXPECT_FALSE((overlap.array() > 0).all())
+            << name << " " << objects[i]->name << " " << objects[j]->name;
+      }
+      // Stands on the floor: the voxel below its base is occupied by the floor slab.
+      World statics = w;
+      for (std::size_t k = 0; k < statics.boxes.size(); ++k) {
+        statics.present[k] = statics.boxes[k].dynamic ? 0 : 1;
+      }
+      const Eigen::Vector3d c = 0.5 * (objects[i]->min + objects[i]->max);
+      EXPECT_TRUE(statics.occupied({c.x(), c.y(), objects[i]->min.z() - 0.01})) << name;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace revisit::sim
