@@ -16,7 +16,7 @@ namespace sh = revisit::cortexm::semihost;
 
 // The map and planner arena: fixed at build time; main() checks it covers what the scenario's
 // configuration needs (see scenario_map_config / scenario_planner_config).
-constexpr std::size_t kArenaBytes = 1120 * 1024;
+constexpr std::size_t kArenaBytes = 1152 * 1024;
 alignas(64) std::uint8_t g_arena[kArenaBytes];
 
 class SemihostingSink final : public revisit::scenario::LineSink {
@@ -38,7 +38,8 @@ class SysTickMeter final : public revisit::scenario::CostMeter {
 
 int main() {
   SemihostingSink out;
-  const std::size_t needed = revisit::scenario::scenario_arena_bytes();
+  const revisit::scenario::ScenarioConfig config;
+  const std::size_t needed = revisit::scenario::scenario_arena_bytes(config);
   if (needed > kArenaBytes) {
     revisit::port::TextLine line;
     line.text("firmware_scenario: arena too small: need ").dec(needed).text(" bytes, have ");
@@ -48,8 +49,7 @@ int main() {
   }
   revisit::cortexm::InstructionCounter::start();
   SysTickMeter meter;
-  const revisit::Status s = revisit::scenario::run(revisit::scenario::ScenarioConfig{}, g_arena,
-                                                   kArenaBytes, out, &meter);
+  const revisit::Status s = revisit::scenario::run(config, g_arena, kArenaBytes, out, &meter);
   revisit::port::TextLine line;
   line.text("firmware_scenario: ").text(revisit::status_name(s));
   out.line(line.c_str());

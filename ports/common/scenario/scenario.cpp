@@ -153,7 +153,8 @@ std::uint32_t unknown_gain(const map::DynamicMap& m, const Vec3f& p, std::uint32
 struct Choice {
   Vec3f position;
   float yaw_rad = 0.0f;
-  std::uint32_t gain = 0;
+  std::uint32_t gain = 0;      // scenario gain (RRT* mode)
+  float explorer_gain = 0.0f;  // explorer's best gain (explorer mode)
   std::uint32_t nodes = 0;
   bool found = false;
 };
@@ -199,7 +200,7 @@ void print_pose(TextLine& line, const Vec3f& p, float yaw) {
 map::MapConfig scenario_map_config() {
   map::MapConfig c;
   c.resolution_m = 0.1f;
-  c.block_capacity = 256;  // 1 MiB of voxels; the room needs about 220 blocks
+  c.block_capacity = 256;  // 1 MiB of voxels; the room needs about 150 blocks
   c.hash_capacity = 512;
   c.scan_block_capacity = 128;
   c.block_cache_bits = 3;
@@ -218,9 +219,24 @@ plan::PlannerConfig scenario_planner_config() {
   return c;
 }
 
-std::size_t scenario_arena_bytes() {
-  return map::DynamicMap::required_bytes(scenario_map_config()) +
-         plan::RrtStar::required_bytes(scenario_planner_config()) + 64;
+explore::ExplorerConfig scenario_explorer_config(const ScenarioConfig& c) {
+  explore::ExplorerConfig e;
+  e.planner = scenario_planner_config();
+  e.nodes_per_replan = c.tree_nodes;
+  e.max_iterations_per_replan = c.tree_iterations;
+  e.gain.range_m = c.max_range_m;
+  e.gain.yaw_bins = 36;
+  e.gain.ray_rows = 5;
+  e.gain.bounds = {{0.0f, 0.0f, 0.0f}, {4.0f, 4.0f, 2.4f}};
+  return e;
+}
+
+std::size_t scenario_arena_bytes(const ScenarioConfig& c) {
+  const std::size_t planning =
+      c.use_explorer ? explore::Explorer::required_bytes(scenario_explorer_config(c),
+                                                         scenario_map_config().resolution_m)
+                     : plan::RrtStar::required_bytes(scenario_planner_config());
+  return map::DynamicMap::required_bytes(scenario_map_config()) + planning + 64;
 }
 
 Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& out,
@@ -230,7 +246,8 @@ Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& o
     return Status::kInvalidArgument;
   }
   MemoryArena arena(memory, bytes);
-  static map::DynamicMap map;  // static: the map object itself is small, its data is the arena's
+  // Statics keep these objects off the 64 KiB firmware stack; their data is in the arena.
+  static map::DynamicMap map;
   Status s = map.init(scenario_map_config(), arena);
   if (s != Status::kOk) return s;
 
@@ -241,13 +258,20 @@ Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& o
   s = checker.init(checker_config, &map);
   if (s != Status::kOk) return s;
   static plan::RrtStar planner;
-  s = planner.init(scenario_planner_config(), arena, &checker);
+  static explore::DynamicMapSource source;
+  static explore::Explorer explorer;
+  source.set_map(&map);
+  s = c.use_explorer
+          ? explorer.init(scenario_explorer_config(c), map.resolution_m(), arena, &checker, &source)
+          : planner.init(scenario_planner_config(), arena, &checker);
   if (s != Status::kOk) return s;
+  const plan::RrtStar& tree_planner = c.use_explorer ? explorer.planner() : planner;
 
   TextLine line;
-  line.text("scenario arena_bytes=").dec(scenario_arena_bytes()).text(" map_bytes=");
-  line.dec(map::DynamicMap::required_bytes(scenario_map_config())).text(" planner_bytes=");
-  line.dec(plan::RrtStar::required_bytes(scenario_planner_config()));
+  line.text("scenario planner=").text(c.use_explorer ? "explorer" : "rrt_star+unknown_gain");
+  line.text(" arena_bytes=").dec(scenario_arena_bytes(c)).text(" map_bytes=");
+  line.dec(map::DynamicMap::required_bytes(scenario_map_config())).text(" planning_bytes=");
+  line.dec(scenario_arena_bytes(c) - 64 - map::DynamicMap::required_bytes(scenario_map_config()));
   out.line(line.c_str());
 
   static float points[3 * kMaxCameraPoints];
@@ -260,7 +284,9 @@ Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& o
     const World w = world_for_session(session, world_rng);
     s = map.begin_session();
     if (s != Status::kOk) return s;
+    if (c.use_explorer) explorer.begin_session();
     Vec3f pose = kHome;
+    float yaw = 0.0f;
     for (std::uint32_t view = 0; view < c.views_per_session; ++view) {
       for (std::uint32_t scan = 0; scan < 5; ++scan) {
         const bool camera = scan < 4;
@@ -274,17 +300,41 @@ Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& o
         if (s != Status::kOk) return s;
       }
       const std::uint64_t before = meter != nullptr ? meter->instructions() : 0;
-      const Choice next = replan(planner, map, pose, planner_rng, c, meter, &grow_instructions);
+      Choice next;
+      if (c.use_explorer) {
+        explore::ReplanResult r;
+        const Status rs = explorer.replan(pose, yaw, planner_rng, &r);
+        next.nodes = r.nodes;
+        next.explorer_gain = r.best_gain;
+        if (rs == Status::kOk) {
+          next.found = true;
+          next.position = r.target_position;
+          next.yaw_rad = r.target_yaw_rad;
+          explorer.arrived();
+        } else {
+          explorer.abandon();
+        }
+      } else {
+        next = replan(planner, map, pose, planner_rng, c, meter, &grow_instructions);
+      }
       if (meter != nullptr) replan_instructions += meter->instructions() - before;
       ++replans;
       line.clear();
       line.text("replan session=").dec(session).text(" view=").dec(view).text(" nodes=");
-      line.dec(next.nodes).text(" gain=").dec(next.gain).text(" iterations=");
-      line.dec(planner.stats().iterations).text(" edges=").dec(checker.stats().edges_checked);
-      line.text(" next=");
-      print_pose(line, next.found ? next.position : pose, next.found ? next.yaw_rad : 0.0f);
+      line.dec(next.nodes).text(" gain=");
+      if (c.use_explorer) {
+        line.fixed(next.explorer_gain, 2).text(":").bits(next.explorer_gain);
+      } else {
+        line.dec(next.gain);
+      }
+      line.text(" iterations=").dec(tree_planner.stats().iterations).text(" edges=");
+      line.dec(checker.stats().edges_checked).text(" next=");
+      print_pose(line, next.found ? next.position : pose, next.found ? next.yaw_rad : yaw);
       out.line(line.c_str());
-      if (next.found) pose = next.position;
+      if (next.found) {
+        pose = next.position;
+        yaw = next.yaw_rad;
+      }
     }
     s = map.end_session();
     if (s != Status::kOk) return s;
@@ -305,9 +355,12 @@ Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& o
     out.line(line.c_str());
     line.clear();
     line.text("cost replans=").dec(replans).text(" replan_instructions=").dec(replan_instructions);
-    line.text(" per_replan=").dec(replan_instructions / replans).text(" tree_growth_per_replan=");
-    line.dec(grow_instructions / replans).text(" gain_evaluation_per_replan=");
-    line.dec((replan_instructions - grow_instructions) / replans);
+    line.text(" per_replan=").dec(replan_instructions / replans);
+    if (!c.use_explorer) {
+      line.text(" tree_growth_per_replan=").dec(grow_instructions / replans);
+      line.text(" gain_evaluation_per_replan=")
+          .dec((replan_instructions - grow_instructions) / replans);
+    }
     out.line(line.c_str());
   }
   return Status::kOk;

@@ -9,6 +9,7 @@
 #include <cstdint>
 
 #include "core/common/status.hpp"
+#include "core/explore/explorer.hpp"
 #include "core/map/dynamic_map.hpp"
 #include "core/plan/planner_config.hpp"
 
@@ -42,13 +43,17 @@ struct ScenarioConfig {
   std::uint32_t tree_nodes = 150;       // RRT* nodes grown per replan
   std::uint32_t tree_iterations = 600;  // iteration cap per replan
   std::uint64_t seed = 20260214;        // planner and world randomness
+  // Replans with core/explore's Explorer (thesis gain, receding horizon); false: a fresh RRT*
+  // per replan and the scenario's own unknown-space gain (planner only).
+  bool use_explorer = true;
 };
 
 // Capacities of the map and planner the scenario uses (static memory on the firmware).
 map::MapConfig scenario_map_config();
 plan::PlannerConfig scenario_planner_config();
-// Bytes run() needs: map + planner, with alignment slack.
-std::size_t scenario_arena_bytes();
+explore::ExplorerConfig scenario_explorer_config(const ScenarioConfig& config);
+// Bytes run() needs: map + planner or explorer, with alignment slack.
+std::size_t scenario_arena_bytes(const ScenarioConfig& config);
 
 // Runs the whole scenario in `memory` (no allocation). kOk if every step succeeded.
 Status run(const ScenarioConfig& config, void* memory, std::size_t bytes, LineSink& out,
