@@ -24,33 +24,6 @@ bool ray_box_entry(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
   return true;
 }
 
-namespace {
-
-// The slab test with the reciprocal direction precomputed once per ray. inv[a] is +-inf where
-// dir[a] == 0; that axis is then decided by the origin alone (no 0 * inf).
-inline bool slab_entry(const Eigen::Vector3d& origin, const Eigen::Vector3d& dir,
-                       const Eigen::Vector3d& inv, const Eigen::Vector3d& lo,
-                       const Eigen::Vector3d& hi, double t_max, double* t_enter) {
-  double t0 = 0.0;
-  double t1 = t_max;
-  for (int a = 0; a < 3; ++a) {
-    if (dir[a] == 0.0) {
-      if (origin[a] < lo[a] || origin[a] > hi[a]) return false;
-      continue;
-    }
-    double near = (lo[a] - origin[a]) * inv[a];
-    double far = (hi[a] - origin[a]) * inv[a];
-    if (near > far) std::swap(near, far);
-    if (near > t0) t0 = near;
-    if (far < t1) t1 = far;
-    if (t0 > t1) return false;
-  }
-  *t_enter = t0;
-  return true;
-}
-
-}  // namespace
-
 RayHit cast_ray(const World& world, const int* candidates, std::size_t count,
                 const Eigen::Vector3d& origin, const Eigen::Vector3d& dir, double t_max) {
   const double o[3] = {origin.x(), origin.y(), origin.z()};
