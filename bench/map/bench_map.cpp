@@ -126,70 +126,78 @@ std::uint32_t blocks_for(const LoadedGraph& graph, double res_m, double max_rang
   return static_cast<std::uint32_t>(std::min<std::uint64_t>(blocks, 1u << 24));
 }
 
-bool run_revisit(const LoadedGraph& graph, const Run& run, int repeat, Result* result,
-                 map::DynamicMap* map, std::unique_ptr<std::uint8_t[]>* memory,
-                 std::string* error) {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::unique_ptr<octomap::OcTree> make_octree(double res_m) {
+  auto tree = std::make_unique<octomap::OcTree>(res_m);
+  tree->setProbHit(0.7);
+  tree->setProbMiss(0.4);
+  tree->setClampingThresMin(0.1192);
+  tree->setClampingThresMax(0.971);
+  tree->setOccupancyThres(0.5);
+  return tree;
+}
+
+// Integrates every scan into a fresh DynamicMap and (with_octomap) a fresh OcTree, `repeat`
+// times. The libraries alternate scan by scan, each call timed on its own, so that a change in
+// the machine's load during the run affects both alike (the machine is shared); this costs
+// each library its cache state at every scan, a small handicap that falls on both.
+bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_octomap,
+              Result* result, map::DynamicMap* map, std::unique_ptr<std::uint8_t[]>* memory,
+              std::unique_ptr<octomap::OcTree>* tree, std::string* error) {
   map::MapConfig config;
   config.resolution_m = static_cast<float>(run.res_m);
   config.params = map::OccupancyParams::default_preset();
   config.block_capacity = blocks_for(graph, run.res_m, run.max_range_m);
   const std::size_t bytes = map::DynamicMap::required_bytes(config);
   memory->reset(new std::uint8_t[bytes]);
-  std::vector<double> cpu, wall;
+  const float max_range = static_cast<float>(run.max_range_m);
+  std::vector<double> revisit_cpu, revisit_wall, octomap_cpu, octomap_wall;
   for (int r = 0; r < repeat; ++r) {
     const Status init = map->init(config, memory->get(), bytes);
     if (init != Status::kOk) {
       *error = std::string("DynamicMap::init: ") + status_name(init);
       return false;
     }
-    const float max_range = static_cast<float>(run.max_range_m);
-    Timer timer;
-    for (const io::Scan& s : graph.scans) {
+    if (with_octomap) *tree = make_octree(run.res_m);
+    double rc = 0, rw = 0, oc = 0, ow = 0;
+    for (std::size_t i = 0; i < graph.scans.size(); ++i) {
+      const io::Scan& s = graph.scans[i];
+      const Timer revisit_timer;
       const Status st = map->insert_scan(s.origin, s.points_xyz.data(), s.point_count(), max_range);
+      rc += revisit_timer.cpu_s();
+      rw += revisit_timer.wall_s();
       if (st != Status::kOk) {
         *error = std::string("insert_scan: ") + status_name(st);
         return false;
       }
+      if (with_octomap) {
+        const Timer octomap_timer;
+        // Default insertion: lazy_eval = false, discretize = false.
+        (*tree)->insertPointCloud(graph.clouds[i],
+                                  octomap::point3d(s.origin[0], s.origin[1], s.origin[2]),
+                                  run.max_range_m);
+        oc += octomap_timer.cpu_s();
+        ow += octomap_timer.wall_s();
+      }
     }
-    cpu.push_back(timer.cpu_s());
-    wall.push_back(timer.wall_s());
+    revisit_cpu.push_back(rc);
+    revisit_wall.push_back(rw);
+    octomap_cpu.push_back(oc);
+    octomap_wall.push_back(ow);
   }
-  std::sort(cpu.begin(), cpu.end());
-  std::sort(wall.begin(), wall.end());
-  result->revisit_cpu_s = cpu[cpu.size() / 2];
-  result->revisit_wall_s = wall[wall.size() / 2];
+  result->revisit_cpu_s = median(revisit_cpu);
+  result->revisit_wall_s = median(revisit_wall);
   result->stats = map->stats();
-  return true;
-}
-
-std::unique_ptr<octomap::OcTree> run_octomap(const LoadedGraph& graph, const Run& run, int repeat,
-                                             Result* result) {
-  std::vector<double> cpu, wall;
-  std::unique_ptr<octomap::OcTree> tree;
-  for (int r = 0; r < repeat; ++r) {
-    tree = std::make_unique<octomap::OcTree>(run.res_m);
-    tree->setProbHit(0.7);
-    tree->setProbMiss(0.4);
-    tree->setClampingThresMin(0.1192);
-    tree->setClampingThresMax(0.971);
-    tree->setOccupancyThres(0.5);
-    Timer timer;
-    for (std::size_t i = 0; i < graph.scans.size(); ++i) {
-      const io::Scan& s = graph.scans[i];
-      // Default insertion: lazy_eval = false, discretize = false.
-      tree->insertPointCloud(graph.clouds[i],
-                             octomap::point3d(s.origin[0], s.origin[1], s.origin[2]),
-                             run.max_range_m);
-    }
-    cpu.push_back(timer.cpu_s());
-    wall.push_back(timer.wall_s());
+  if (with_octomap) {
+    result->octomap_cpu_s = median(octomap_cpu);
+    result->octomap_wall_s = median(octomap_wall);
+    result->have_octomap = true;
   }
-  std::sort(cpu.begin(), cpu.end());
-  std::sort(wall.begin(), wall.end());
-  result->octomap_cpu_s = cpu[cpu.size() / 2];
-  result->octomap_wall_s = wall[wall.size() / 2];
-  result->have_octomap = true;
-  return tree;
+  return true;
 }
 
 // Two scans of a closed 8 x 6 x 3 m room from a yawed sensor, written with liboctomap: a graph
@@ -300,7 +308,8 @@ int bench_main(int argc, char** argv) {
     result.points = graph.points;
     map::DynamicMap map;
     std::unique_ptr<std::uint8_t[]> memory;
-    if (!run_revisit(graph, run, repeat, &result, &map, &memory, &error)) {
+    std::unique_ptr<octomap::OcTree> tree;
+    if (!run_both(graph, run, repeat, with_octomap, &result, &map, &memory, &tree, &error)) {
       std::fprintf(stderr, "revisit-bench-map: %s %g m: %s\n", run.name.c_str(), run.res_m,
                    error.c_str());
       return 1;
@@ -312,7 +321,6 @@ int bench_main(int argc, char** argv) {
         static_cast<double>(result.stats.bytes_in_use) /
         static_cast<double>(std::max<std::uint64_t>(result.stats.known_voxels, 1));
     if (with_octomap) {
-      std::unique_ptr<octomap::OcTree> tree = run_octomap(graph, run, repeat, &result);
       const io::VoxelSets theirs = io::octree_voxel_sets(*tree);
       result.octomap_occupied = theirs.occupied.size();
       result.octomap_free = theirs.free.size();
