@@ -149,22 +149,30 @@ bool MapEdgeChecker::voxel_hits(const Vec3f& a, const Vec3f& b, const map::Voxel
     ++stats_.voxels_sure_hit;
     return true;
   }
+  // GJK runs in the voxel's own frame, scaled to voxel units (the voxel is the unit cube at the
+  // origin): same geometry, but no large absolute coordinates, and cross products of order one,
+  // far above libccd's zero tests (FLT_EPSILON in the single-precision build, which at metre
+  // scale and 0.1 m voxels would report "no intersection" for some real overlaps).
+  const ccd_real_t k = static_cast<ccd_real_t>(1.0f / res_m_);
   SweptBody body{};
-  body.a[0] = a.x, body.a[1] = a.y, body.a[2] = a.z;
-  body.b[0] = b.x, body.b[1] = b.y, body.b[2] = b.z;
+  body.a[0] = static_cast<ccd_real_t>(a.x - centre.x) * k;
+  body.a[1] = static_cast<ccd_real_t>(a.y - centre.y) * k;
+  body.a[2] = static_cast<ccd_real_t>(a.z - centre.z) * k;
+  body.b[0] = static_cast<ccd_real_t>(b.x - centre.x) * k;
+  body.b[1] = static_cast<ccd_real_t>(b.y - centre.y) * k;
+  body.b[2] = static_cast<ccd_real_t>(b.z - centre.z) * k;
   body.shape = config_.body.shape;
   const ccd_real_t m = static_cast<ccd_real_t>(margin_m_);
-  body.radius = static_cast<ccd_real_t>(config_.body.radius_m) + m;
+  body.radius = (static_cast<ccd_real_t>(config_.body.radius_m) + m) * k;
   if (config_.body.shape == BodyConfig::Shape::kBox) {
-    body.half[0] = static_cast<ccd_real_t>(config_.body.half_extents_m.x) + m;
-    body.half[1] = static_cast<ccd_real_t>(config_.body.half_extents_m.y) + m;
-    body.half[2] = static_cast<ccd_real_t>(config_.body.half_extents_m.z) + m;
+    body.half[0] = (static_cast<ccd_real_t>(config_.body.half_extents_m.x) + m) * k;
+    body.half[1] = (static_cast<ccd_real_t>(config_.body.half_extents_m.y) + m) * k;
+    body.half[2] = (static_cast<ccd_real_t>(config_.body.half_extents_m.z) + m) * k;
   } else {
-    body.half[2] = static_cast<ccd_real_t>(config_.body.half_height_m) + m;
+    body.half[2] = (static_cast<ccd_real_t>(config_.body.half_height_m) + m) * k;
   }
   VoxelCube cube{};
-  cube.centre[0] = centre.x, cube.centre[1] = centre.y, cube.centre[2] = centre.z;
-  cube.half = static_cast<ccd_real_t>(0.5f * res_m_);
+  cube.half = static_cast<ccd_real_t>(0.5);
   ++stats_.gjk_calls;
   return ccdGJKIntersect(&body, &cube, &ccd_) != 0;
 }

@@ -124,10 +124,14 @@ std::uint32_t NodeTree::depth(NodeIndex node) const {
 Status NodeTree::reparent(NodeIndex node, NodeIndex new_parent) {
   if (!live(node) || !live(new_parent) || node == root_) return Status::kInvalidArgument;
   if (is_ancestor(node, new_parent)) return Status::kInvalidArgument;
+  reparent_acyclic(node, new_parent);
+  return Status::kOk;
+}
+
+void NodeTree::reparent_acyclic(NodeIndex node, NodeIndex new_parent) {
   unlink_from_parent(node);
   link_under(node, new_parent);
   propagate_costs(node);
-  return Status::kOk;
 }
 
 void NodeTree::propagate_costs(NodeIndex top) {

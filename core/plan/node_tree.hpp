@@ -48,6 +48,9 @@ class NodeTree {
   // Moves `node` (with its subtree) under `new_parent` and updates the subtree's costs.
   // kInvalidArgument if that would make a cycle or an index is not live (tree unchanged).
   Status reparent(NodeIndex node, NodeIndex new_parent);
+  // reparent() without the O(depth) cycle test, for callers that know new_parent is not in
+  // node's subtree (RRT* rewiring: a descendant never has a lower cost than its ancestor).
+  void reparent_acyclic(NodeIndex node, NodeIndex new_parent);
   // Recomputes cost_m over the subtree of `node` from its parent's cost (iterative, no stack).
   void propagate_costs(NodeIndex node);
 

@@ -277,7 +277,10 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
       nb_state_[k] = edge_free(x, tree_.node(j).position) ? kValid : kBlocked;
       if (nb_state_[k] != kValid) continue;
     }
-    if (tree_.reparent(j, id) == Status::kOk) ++stats_.rewires;
+    // j cannot be an ancestor of the new node: an ancestor's cost is <= cost_new (float
+    // addition of non-negative lengths is monotone), so it never passes the test above.
+    tree_.reparent_acyclic(j, id);
+    ++stats_.rewires;
   }
   return Status::kOk;
 }

@@ -112,7 +112,7 @@ TEST_P(CheckerVsBruteForce, AgreesOnRandomEdgesInClutter) {
   const double step = 0.002;
   const double slack = checker.margin_m() + step;
   int free_count = 0, hit_count = 0;
-  for (int e = 0; e < 1500; ++e) {
+  for (int e = 0; e < 4000; ++e) {
     const Vec3f a{rng.uniform(0.5f, 3.5f), rng.uniform(0.5f, 3.5f), rng.uniform(0.5f, 1.5f)};
     const Vec3f b{a.x + rng.uniform(-0.5f, 0.5f), a.y + rng.uniform(-0.5f, 0.5f),
                   a.z + rng.uniform(-0.3f, 0.3f)};
