@@ -521,3 +521,35 @@ TEST(RrtStar, LongerGoalSearchNeverLengthensThePath) {
 
 }  // namespace
 }  // namespace revisit::plan
+
+namespace revisit::plan {
+namespace {
+
+// The grid's two modes answer every query identically (same sets, same order), so the trees
+// they grow must be identical too.
+TEST(RrtStar, HashedAndDenseGridsGrowTheSameTree) {
+  Scene dense(1500), hashed(1500);
+  dense.config.grid_buckets = 4096;  // holds every cell of the bounds: dense
+  hashed.config.grid_buckets = 64;   // far fewer buckets than cells: hashed, heavily aliased
+  dense.config.grid_cells_per_radius = hashed.config.grid_cells_per_radius = 2;
+  dense.add_clutter(60);
+  hashed.add_clutter(60);
+  dense.init();
+  hashed.init();
+  ASSERT_TRUE(dense.planner.grid().dense());
+  ASSERT_FALSE(hashed.planner.grid().dense());
+  Rng ra(60), rb(60);
+  ASSERT_EQ(dense.planner.grow(ra, 1400), Status::kOk);
+  ASSERT_EQ(hashed.planner.grow(rb, 1400), Status::kOk);
+  const NodeTree& a = dense.planner.tree();
+  const NodeTree& b = hashed.planner.tree();
+  ASSERT_EQ(a.slot_count(), b.slot_count());
+  ASSERT_GT(a.size(), 600u);  // large enough for the cell search, not only scans
+  for (std::uint32_t i = 0; i < a.slot_count(); ++i) {
+    EXPECT_EQ(a.node(NodeIndex(i)).position, b.node(NodeIndex(i)).position) << i;
+    EXPECT_EQ(a.node(NodeIndex(i)).parent, b.node(NodeIndex(i)).parent) << i;
+  }
+}
+
+}  // namespace
+}  // namespace revisit::plan
