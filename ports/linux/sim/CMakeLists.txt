@@ -18,7 +18,6 @@ add_library(revisit_sim STATIC
   depth_camera.cpp
   kinematic_drone.cpp
   mapping_experiment.cpp
-  file_storage.cpp
   ${_worlds_cpp})
 add_library(revisit::sim ALIAS revisit_sim)
 target_link_libraries(revisit_sim PUBLIC revisit::core revisit::hal PRIVATE revisit_tool_flags)
