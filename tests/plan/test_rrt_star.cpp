@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <vector>
 
+#include "core/common/crc32.hpp"
 #include "core/common/rng.hpp"
 #include "core/plan/map_edge_checker.hpp"
 #include "core/plan/rrt_star.hpp"
@@ -413,6 +415,16 @@ TEST(RrtStar, SameSeedGivesTheSameTree) {
     EXPECT_EQ(x.flags, y.flags) << i;
   }
   EXPECT_EQ(ra.state(), rb.state());
+  // The fingerprint is printed so that runs on different targets (host, aarch64 under qemu)
+  // can be compared by eye; the issue asks for the same tree on both.
+  std::uint32_t crc = 0;
+  for (std::uint32_t i = 0; i < ta.slot_count(); ++i) {
+    const Node& x = ta.node(NodeIndex(i));
+    crc = crc32(&x.position, sizeof(x.position), crc);
+    crc = crc32(&x.cost_m, sizeof(x.cost_m), crc);
+    crc = crc32(&x.parent, sizeof(x.parent), crc);
+  }
+  std::printf("tree fingerprint (crc32 of positions, costs, parents): %08x\n", unsigned(crc));
 }
 
 TEST(RrtStar, InitRefusesBadConfigAndSmallArena) {
