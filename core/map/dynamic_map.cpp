@@ -141,6 +141,7 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   bytes_reserved_ = static_cast<std::size_t>(l.total_bytes);
   fixed_bytes_ = static_cast<std::size_t>(l.fixed_bytes);
   scan_capacity_ = l.scan_capacity;
+  spare_masks_ = scan_blocks_[scan_capacity_].miss;
   cache_bits_ = l.cache_size != 0 ? config.block_cache_bits : 0;
   voxels_ = voxels;
   clear();
@@ -313,8 +314,19 @@ void DynamicMap::trace_ray_signed(const VoxelRay& ray, bool hit_end) {
   constexpr unsigned rot_y = PY ? 8u : 56u;
   int active = (ray.left(0) != 0) + (ray.left(1) != 0) + (ray.left(2) != 0);
 
-  std::uint64_t* const spare = scan_blocks_[scan_capacity_].miss;
-  ScanBlock* first = scan_block_at(bx, by, bz);
+  std::uint64_t* const spare = spare_masks_;
+  // Every ray of a scan starts in the origin's block: look it up once per scan (and again only
+  // after a flush retired its entry).
+  ScanBlock* first;
+  if (origin_entry_ != kNone && origin_flushes_ == counters_.scan_flushes) {
+    first = &scan_blocks_[origin_entry_];
+  } else {
+    first = scan_block_at(bx, by, bz);
+    if (first != nullptr) {
+      origin_entry_ = static_cast<std::uint32_t>(first - scan_blocks_);
+      origin_flushes_ = counters_.scan_flushes;
+    }
+  }
   std::uint32_t cur = first != nullptr ? static_cast<std::uint32_t>(first - scan_blocks_) : kNone;
   std::uint64_t* base = first != nullptr ? first->miss : spare;
   std::uint32_t entered_left = ray.remaining();  // steps left when the block was entered
@@ -480,6 +492,7 @@ Status DynamicMap::insert_scan_impl(const Eigen::Vector3f& origin, PointAt point
     return Status::kOutOfBounds;
   }
   scan_dropped_ = false;
+  origin_entry_ = kNone;
   std::uint64_t inserted = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const Eigen::Vector3f p = point_at(i);

@@ -230,6 +230,9 @@ class DynamicMap final : public OccupancyQuery {
   ScanBlock* scan_blocks_ = nullptr;
   std::uint32_t scan_capacity_ = 0;
   std::uint32_t scan_used_ = 0;
+  std::uint64_t* spare_masks_ = nullptr;  // masks of the spare entry (rays through dropped blocks)
+  std::uint32_t origin_entry_ = 0xFFFFFFFFu;  // scan entry of the current scan's origin block
+  std::uint64_t origin_flushes_ = 0;          // scan_flushes when origin_entry_ was taken
 
   std::uint32_t* session_blocks_ = nullptr;  // capacity = block_capacity (each block once)
   std::uint32_t session_used_ = 0;

@@ -179,3 +179,25 @@ TEST(Capacity, DroppedUpdatesCountEveryLostVoxelUpdate) {
 
 }  // namespace
 }  // namespace revisit::map
+
+namespace revisit::map {
+namespace {
+
+TEST(Capacity, EarlyFlushesKeepTheSetOfObservedVoxels) {
+  MapConfig c = test::small_config();
+  c.scan_block_capacity = 3;
+  test::OwnedMap small(c);
+  test::OwnedMap big(test::small_config());
+  const Eigen::Vector3f o(0.05f, 0.05f, 0.05f);
+  const std::vector<Eigen::Vector3f> pts = fan(o, 300, 2.0f);
+  ASSERT_EQ(small.map.insert_scan(o, pts.data(), pts.size(), 5.0f), Status::kOk);
+  ASSERT_EQ(big.map.insert_scan(o, pts.data(), pts.size(), 5.0f), Status::kOk);
+  EXPECT_GT(small.map.stats().scan_flushes, 0u);
+  EXPECT_EQ(small.map.stats().known_voxels, big.map.stats().known_voxels);
+  big.map.for_each_known_voxel([&](const VoxelKey& k, const Voxel&) {
+    EXPECT_NE(small.map.state(k), VoxelState::kUnknown);
+  });
+}
+
+}  // namespace
+}  // namespace revisit::map
