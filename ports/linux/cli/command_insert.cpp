@@ -1,5 +1,7 @@
 // revisit insert: integrate an OctoMap scan graph into a DynamicMap, report throughput and
 // memory, and optionally export the map.
+#include <time.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +23,13 @@ using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// This thread's CPU time: on a shared machine it shows the work apart from waiting.
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 double mib(double bytes) { return bytes / (1024.0 * 1024.0); }
@@ -103,14 +112,17 @@ int run(CommandContext& context) {
   Progress progress("insert", layout.node_count, "scans");
   io::Scan scan;
   double insert_s = 0.0;
+  double insert_cpu_s = 0.0;
   std::uint64_t points = 0;
   std::uint32_t scans = 0;
   bool capacity_reported = false;
   const Clock::time_point run_start = Clock::now();
   while (graph.next(&scan, &graph_error)) {
     const Clock::time_point t0 = Clock::now();
+    const double cpu0 = thread_cpu_s();
     const Status s = map.insert_scan(scan.origin, scan.points_xyz.data(), scan.point_count(),
                                      static_cast<float>(max_range_m));
+    insert_cpu_s += thread_cpu_s() - cpu0;
     insert_s += seconds_since(t0);
     points += scan.point_count();
     ++scans;
@@ -139,8 +151,13 @@ int run(CommandContext& context) {
   });
   std::printf("integrated %u scans, %llu points in %.3f s of insert_scan (%.2f s with reading)\n",
               scans, static_cast<unsigned long long>(points), insert_s, total_s);
-  std::printf("throughput: %.1f scans/s, %.3f Mpoints/s\n", insert_s > 0 ? scans / insert_s : 0.0,
-              insert_s > 0 ? static_cast<double>(points) / insert_s * 1e-6 : 0.0);
+  std::printf(
+      "throughput: %.1f scans/s, %.3f Mpoints/s (wall); %.1f scans/s, %.3f Mpoints/s "
+      "(thread CPU time, %.3f s)\n",
+      insert_s > 0 ? scans / insert_s : 0.0,
+      insert_s > 0 ? static_cast<double>(points) / insert_s * 1e-6 : 0.0,
+      insert_cpu_s > 0 ? scans / insert_cpu_s : 0.0,
+      insert_cpu_s > 0 ? static_cast<double>(points) / insert_cpu_s * 1e-6 : 0.0, insert_cpu_s);
   std::printf("known voxels: %llu (%llu occupied, %llu free) in %u of %u blocks\n",
               static_cast<unsigned long long>(st.known_voxels),
               static_cast<unsigned long long>(occupied),

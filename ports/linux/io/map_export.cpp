@@ -7,6 +7,7 @@
 #include <cstring>
 #include <vector>
 
+#include "ports/linux/io/quiet_stderr.hpp"
 #include "ports/linux/io/voxel_sets.hpp"
 
 namespace revisit::io {
@@ -44,7 +45,12 @@ std::unique_ptr<octomap::OcTree> octree_from_map(const map::DynamicMap& map, Exp
 bool write_bt(const map::DynamicMap& map, const std::string& path, ExportCounts* counts,
               std::string* error) {
   std::unique_ptr<octomap::OcTree> tree = octree_from_map(map, counts);
-  if (!tree->writeBinary(path)) {
+  bool written = false;
+  {
+    QuietStderr quiet;
+    written = tree->writeBinary(path);
+  }
+  if (!written) {
     *error = "cannot write " + path;
     return false;
   }

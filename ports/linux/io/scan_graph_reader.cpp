@@ -1,15 +1,15 @@
 #include "ports/linux/io/scan_graph_reader.hpp"
 
-#include <fcntl.h>
 #include <octomap/Pointcloud.h>
 #include <octomap/math/Pose6D.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <istream>
 #include <streambuf>
+
+#include "ports/linux/io/quiet_stderr.hpp"
 
 namespace revisit::io {
 namespace {
@@ -54,39 +54,13 @@ class MemoryStreambuf final : public std::streambuf {
   std::uint64_t position() const { return static_cast<std::uint64_t>(gptr() - eback()); }
 };
 
-// Debian's liboctomap is built with its debug messages on: it prints a line per node read on
-// stderr, which would shred the progress bar. Its reads are silenced; our validator reports
-// every problem itself.
-class SilenceStderr {
- public:
-  SilenceStderr() {
-    std::fflush(stderr);
-    saved_ = ::dup(STDERR_FILENO);
-    const int null_fd = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null_fd >= 0) ::dup2(null_fd, STDERR_FILENO);
-    if (null_fd >= 0) ::close(null_fd);
-  }
-  ~SilenceStderr() {
-    std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, STDERR_FILENO);
-      ::close(saved_);
-    }
-  }
-  SilenceStderr(const SilenceStderr&) = delete;
-  SilenceStderr& operator=(const SilenceStderr&) = delete;
-
- private:
-  int saved_ = -1;
-};
-
 // Parses one node at the stream's position with liboctomap. The graph was validated, so the
 // counts liboctomap trusts are known to fit.
 bool parse_node(std::istream& in, Scan* scan) {
   octomap::Pointcloud cloud;
   octomath::Pose6D pose;
   {
-    SilenceStderr quiet;
+    QuietStderr quiet;
     cloud.readBinary(in);
     pose.readBinary(in);
   }
