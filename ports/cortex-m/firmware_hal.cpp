@@ -80,10 +80,9 @@ int main() {
   std::uint32_t crc = 0;
   for (std::uint32_t i = 0; i < 20000; ++i) crc = revisit::crc32(&i, sizeof i, crc);
   const std::uint64_t c1 = revisit::cortexm::InstructionCounter::cycles();
-  // Without -icount SysTick follows host time and wraps every 0.67 s, so a loaded host can make
-  // QEMU miss a wrap: only "it runs" is checked here. Exact counting is checked under -icount by
-  // the footprint report's calibration (control_icount).
-  check(c1 != c0, "SysTick cycle counter runs");
+  // No check on the count: without -icount SysTick follows host time and QEMU updates it only
+  // when its main loop runs, so on a loaded host it may stand still or miss a wrap. The exact
+  // count under -icount is checked by the footprint report's calibration (control_icount).
 
   revisit::cortexm::SemihostingStorage storage;
   sh::remove("hal_blob");
