@@ -233,6 +233,10 @@ inline std::uint64_t rotl(std::uint64_t v, unsigned r) {
   return (v << r) | (v >> ((64u - r) & 63u));
 }
 
+// Keeps the compiler from folding a loop rotate into the rare path's fix-up, which would make it
+// keep both the old and the new mask live (an extra move on every step). Emits no code.
+inline void opaque(std::uint64_t& v) { asm("" : "+r"(v)); }
+
 // Steps of one axis until its next event: a block crossing (crosses) or its last step.
 inline void start_run(std::uint32_t left, std::uint32_t to_boundary, std::uint32_t& count,
                       std::uint32_t& rest, bool& crosses) {
@@ -368,10 +372,11 @@ void DynamicMap::trace_ray_signed(const VoxelRay& ray, bool hit_end) {
       if (tx < ty && tx < tz) {
         tx += dtx;
         m = rotl(m, rot_x);
+        opaque(m);
         if (--cx == 0) {
           if (xx) {
-            m = rotl(m, 64u - rot_x);
-            m = sx > 0 ? m >> 7 : m << 7;
+            // The rotate wrapped into the neighbouring row: x 7 -> 0 (or 0 -> 7) keeps the row.
+            m = rotl(m, PX ? 56u : 8u);
             bx += sx;
             start_run(rx, 8, cx, rx, xx);
             switch_block(sx > 0 ? 1 : 0);
@@ -384,10 +389,10 @@ void DynamicMap::trace_ray_signed(const VoxelRay& ray, bool hit_end) {
       } else if (ty < tz) {
         ty += dty;
         m = rotl(m, rot_y);
+        opaque(m);
         if (--cy == 0) {
           if (xy) {
-            m = rotl(m, 64u - rot_y);
-            m = sy > 0 ? m >> 56 : m << 56;
+            // The rotate already wrapped y 7 -> 0 (or 0 -> 7) within the word.
             by += sy;
             start_run(ry, 8, cy, ry, xy);
             switch_block(sy > 0 ? 3 : 2);
