@@ -18,6 +18,7 @@
 // 1024 (does not bind here; the count of truncated iterations is printed).
 //
 // Usage: revisit-bench-plan [--tiny] [--seeds N] [--iterations a,b,c]
+//        [--cells-per-radius K] [--only revisit|ompl|map]   (tuning and profiling aids)
 // The last line of output is one JSON object (see the issue): medians over the seeds, except
 // revisit_iter_us_max, the worst single iteration over all seeds (each iteration timed in three
 // identical repeat runs, fastest repeat counted: its own work; revisit_iter_us_max_wall: one run,
