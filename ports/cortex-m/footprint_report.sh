@@ -65,6 +65,12 @@ qemu=(qemu-system-arm -M mps2-an500 -nographic -semihosting-config enable=on,tar
     }
     { name = $4; for (i = 5; i <= NF; i++) name = name " " $i; printf "%8d %s %s\n", hex($2), $3, name }' | sort -rn
   echo
+  echo "## No heap, no stdio (symbols that must not be in the image)"
+  forbidden=$(arm-none-eabi-nm "$elf" | awk '{print $NF}' |
+              grep -E '^(_?malloc|_malloc_r|_?free|_free_r|_?calloc|_calloc_r|_?realloc|_realloc_r|_sbrk|_sbrk_r|.*printf.*|fwrite|fputs|puts|fopen|__sinit|__sfp)$' || true)
+  if [ -n "$forbidden" ]; then echo "FAILED: found $forbidden"; exit 1; fi
+  echo "none of malloc/free/calloc/realloc/_sbrk/printf/fwrite/fopen/__sinit present"
+  echo
   echo "## Instruction counts (qemu-system-arm -icount shift=0: 1 ns of virtual time per instruction, SysTick at 25 MHz)"
   calib_out=$("${qemu[@]}" -kernel "$calib" 2>&1)
   echo "$calib_out" | grep calibration
