@@ -1,0 +1,1 @@
+revisit_add_gtest(test_limits SOURCES test_limits.cpp)
