@@ -472,6 +472,7 @@ void DynamicMap::apply_block(const ScanBlock& sb) {
 }
 
 void DynamicMap::flush_scan() {
+  if (scan_used_ > counters_.scan_blocks_peak) counters_.scan_blocks_peak = scan_used_;
   for (std::uint32_t e = 0; e < scan_used_; ++e) {
     apply_block(scan_blocks_[e]);
     slot_scan_entry_[scan_blocks_[e].slot] = kNone;

@@ -59,6 +59,7 @@ struct MapStats {
   std::uint64_t points_inserted = 0;         // points that updated the map
   std::uint64_t scans_inserted = 0;          // insert_scan calls that returned kOk or kCapacity
   std::uint64_t scan_flushes = 0;            // see MapConfig::scan_block_capacity
+  std::uint32_t scan_blocks_peak = 0;        // most blocks one scan touched (to size the scratch)
   std::uint32_t sessions_completed = 0;
 };
 

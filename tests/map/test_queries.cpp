@@ -149,3 +149,20 @@ TEST(Queries, RestoreRejectsBadBlocksAndOpenSessions) {
 
 }  // namespace
 }  // namespace revisit::map
+
+namespace revisit::map {
+namespace {
+
+TEST(Queries, StatsReportThePeakScanScratchUse) {
+  test::OwnedMap om(test::small_config());
+  const Eigen::Vector3f o = test::centre({1, 1, 1}, 0.1f);
+  const Eigen::Vector3f p = test::centre({40, 1, 1}, 0.1f);  // blocks x = 0..5
+  ASSERT_EQ(om.map.insert_scan(o, &p, 1, 10.0f), Status::kOk);
+  EXPECT_EQ(om.map.stats().scan_blocks_peak, 6u);
+  const Eigen::Vector3f q = test::centre({3, 1, 1}, 0.1f);
+  ASSERT_EQ(om.map.insert_scan(o, &q, 1, 10.0f), Status::kOk);
+  EXPECT_EQ(om.map.stats().scan_blocks_peak, 6u);
+}
+
+}  // namespace
+}  // namespace revisit::map
