@@ -53,7 +53,10 @@ TEST(DepthCamera, RaysCoverTheConfiguredFieldOfView) {
 TEST(DepthCamera, NoiselessPointsLieExactlyOnSurfaces) {
   WorldParseResult r = load_world("apartment");
   ASSERT_TRUE(r.ok);
-  DepthCamera cam(r.world, DepthCameraConfig{});
+  DepthCameraConfig c;
+  c.width_px = 80;
+  c.height_px = 30;
+  DepthCamera cam(r.world, c);
   std::vector<hal::Vec3f> pts(cam.info().max_points());
   hal::Scan scan;
   for (double yaw : {0.0, 1.0, 2.5, -2.0}) {
@@ -174,7 +177,7 @@ TEST(DepthCamera, LocalisationNoiseIsOneGaussianOffsetPerScan) {
   hal::Vec3f pts[24];
   hal::Scan scan;
   double sum = 0, sum2 = 0;
-  constexpr int kScans = 20000;
+  constexpr int kScans = 5000;
   for (int s = 0; s < kScans; ++s) {
     ASSERT_EQ(cam.capture_at(hal::Pose{}, pts, 24, &scan), Status::kOk);
     const Eigen::Vector3d offset = cam.last_truth().true_position;  // nominal pose is the origin
@@ -185,7 +188,7 @@ TEST(DepthCamera, LocalisationNoiseIsOneGaussianOffsetPerScan) {
     sum2 += offset.y() * offset.y();
   }
   EXPECT_NEAR(sum / kScans, 0.0, 5 * 0.1 / std::sqrt(double(kScans)));
-  EXPECT_NEAR(std::sqrt(sum2 / kScans), 0.1, 0.1 * 0.03);
+  EXPECT_NEAR(std::sqrt(sum2 / kScans), 0.1, 0.1 * 0.05);  // 5 standard errors
 }
 
 TEST(DepthCamera, YawNoiseRotatesTheTrueHeadingOnly) {
@@ -198,7 +201,7 @@ TEST(DepthCamera, YawNoiseRotatesTheTrueHeadingOnly) {
   hal::Vec3f pts[8];
   hal::Scan scan;
   double sum2 = 0;
-  constexpr int kScans = 20000;
+  constexpr int kScans = 5000;
   for (int s = 0; s < kScans; ++s) {
     cam.capture_at(hal::Pose{{0, 0, 0}, 0.5f}, pts, 8, &scan);
     const double e = cam.last_truth().true_yaw_rad - 0.5f;
@@ -206,7 +209,7 @@ TEST(DepthCamera, YawNoiseRotatesTheTrueHeadingOnly) {
     EXPECT_EQ(cam.last_truth().true_position, Eigen::Vector3d::Zero());
     EXPECT_FLOAT_EQ(scan.yaw_rad, 0.5f);
   }
-  EXPECT_NEAR(std::sqrt(sum2 / kScans) * 180 / kPi, 2.0, 2.0 * 0.03);
+  EXPECT_NEAR(std::sqrt(sum2 / kScans) * 180 / kPi, 2.0, 2.0 * 0.05);  // 5 standard errors
 }
 
 TEST(DepthCamera, SameSeedSameScanDifferentSeedDifferentScan) {

@@ -24,18 +24,45 @@ World random_world(Rng& rng, int boxes) {
   return w;
 }
 
-// Reference: march along the ray in tiny steps and report the first step inside a box.
+// Reference: march along the ray in small steps to the first point inside a box, then bisect
+// between the last outside and first inside step. Plain doubles, no slab arithmetic.
+bool inside_any(const World& w, const double p[3]) {
+  for (const WorldBox& b : w.boxes) {
+    bool in = true;
+    for (int a = 0; a < 3; ++a) in = in && p[a] >= b.min[a] && p[a] <= b.max[a];
+    if (in) return true;
+  }
+  return false;
+}
+
 double march(const World& w, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_max,
              double step) {
+  const auto at = [&](double t, double p[3]) {
+    for (int a = 0; a < 3; ++a) p[a] = o[a] + t * d[a];
+  };
+  double p[3];
+  double outside = 0.0;
   for (double t = 0.0; t <= t_max; t += step) {
-    if (w.occupied(o + t * d)) return t;
+    at(t, p);
+    if (!inside_any(w, p)) {
+      outside = t;
+      continue;
+    }
+    if (t == 0.0) return 0.0;
+    double inside = t;
+    for (int i = 0; i < 40; ++i) {
+      const double mid = 0.5 * (outside + inside);
+      at(mid, p);
+      (inside_any(w, p) ? inside : outside) = mid;
+    }
+    return inside;
   }
   return -1.0;
 }
 
 TEST(RayCast, MatchesFineRayMarching) {
   Rng rng(3);
-  constexpr double kStep = 5e-4;
+  constexpr double kStep = 2e-3;
   int hits = 0;
   for (int trial = 0; trial < 600; ++trial) {
     World w = random_world(rng, 12);
@@ -47,8 +74,7 @@ TEST(RayCast, MatchesFineRayMarching) {
     const double ref = march(w, o, d, 12.0, kStep);
     if (ref >= 0.0) {
       ASSERT_TRUE(exact.hit) << trial;
-      EXPECT_LE(exact.t, ref + 1e-9) << trial;
-      EXPECT_GT(exact.t, ref - kStep - 1e-9) << trial;
+      EXPECT_NEAR(exact.t, ref, 1e-9) << trial;
       ++hits;
     } else if (exact.hit) {
       // The march may step over a corner the ray only grazes: the chord must then be shorter
