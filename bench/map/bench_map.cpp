@@ -338,15 +338,16 @@ int bench_main(int argc, char** argv) {
                   result.octomap_cpu_s / result.revisit_cpu_s);
     }
     std::printf(
-        "\n  revisit: %llu occupied, %llu free, %u blocks, %.2f bytes/known voxel, "
-        "rejected %llu, dropped %llu\n",
+        "\n  revisit: %llu occupied, %llu free, %u of %u blocks, %.2f bytes/known voxel, "
+        "rejected %llu, dropped %llu, scan scratch peak %u blocks, %llu flushes\n",
         static_cast<unsigned long long>(result.revisit_occupied),
         static_cast<unsigned long long>(result.revisit_free), result.stats.blocks_used,
-        result.bytes_per_known_voxel,
+        result.stats.block_capacity, result.bytes_per_known_voxel,
         static_cast<unsigned long long>(result.stats.rejected_non_finite +
                                         result.stats.rejected_out_of_extent +
                                         result.stats.rejected_zero_length),
-        static_cast<unsigned long long>(result.stats.dropped_updates));
+        static_cast<unsigned long long>(result.stats.dropped_updates),
+        result.stats.scan_blocks_peak, static_cast<unsigned long long>(result.stats.scan_flushes));
     if (result.have_octomap) {
       std::printf("  octomap: %llu occupied, %llu free; jaccard occupied %.5f, free %.5f\n",
                   static_cast<unsigned long long>(result.octomap_occupied),
