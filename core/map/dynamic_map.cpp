@@ -655,6 +655,7 @@ VoxelInfo DynamicMap::info_at(const Eigen::Vector3f& point) const {
 Status DynamicMap::first_blocking(const Eigen::Vector3f& from, const Eigen::Vector3f& to,
                                   bool unknown_blocks, SegmentHit& hit) const {
   hit = SegmentHit{};
+  if (voxels_ == nullptr) return Status::kNotInitialised;
   VoxelKey kf;
   VoxelKey kt;
   if (key_of(from, kf) != Status::kOk || key_of(to, kt) != Status::kOk) {
@@ -666,11 +667,23 @@ Status DynamicMap::first_blocking(const Eigen::Vector3f& from, const Eigen::Vect
   const double b[3] = {static_cast<double>(to.x()) * inv_res_,
                        static_cast<double>(to.y()) * inv_res_,
                        static_cast<double>(to.z()) * inv_res_};
+  const std::int32_t ka[3] = {kf.x, kf.y, kf.z};
+  const std::int32_t kb[3] = {kt.x, kt.y, kt.z};
   const double length_m = static_cast<double>((to - from).norm());
-  VoxelRay ray(a, b);
+  VoxelRay ray(a, b, ka, kb);
+  // The index is probed once per block, not per voxel.
+  VoxelKey block{ka[0] >> 3, ka[1] >> 3, ka[2] >> 3};
+  std::uint32_t slot = find_slot(pack_block(block.x, block.y, block.z));
   for (;;) {
     const VoxelKey k{ray.key()[0], ray.key()[1], ray.key()[2]};
-    const VoxelState s = state(k);
+    const VoxelKey kblock = block_of(k);
+    if (kblock != block) {
+      block = kblock;
+      slot = find_slot(pack_block(block.x, block.y, block.z));
+    }
+    const VoxelState s = slot == kNone
+                             ? VoxelState::kUnknown
+                             : state_of(voxels_[std::size_t{slot} * kBlockVoxels + local_index(k)]);
     if (s == VoxelState::kOccupied || (unknown_blocks && s == VoxelState::kUnknown)) {
       hit.found = true;
       hit.key = k;

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "core/common/rng.hpp"
+#include "core/map/voxel_ray.hpp"
 #include "tests/map/map_test_util.hpp"
 
 namespace revisit::map {
@@ -162,6 +163,54 @@ TEST(Queries, StatsReportThePeakScanScratchUse) {
   const Eigen::Vector3f q = test::centre({3, 1, 1}, 0.1f);
   ASSERT_EQ(om.map.insert_scan(o, &q, 1, 10.0f), Status::kOk);
   EXPECT_EQ(om.map.stats().scan_blocks_peak, 6u);
+}
+
+}  // namespace
+}  // namespace revisit::map
+
+namespace revisit::map {
+namespace {
+
+// The segment query against a per-voxel brute force over the same traversal.
+TEST(Queries, SegmentQueryAgreesWithVoxelByVoxelStates) {
+  test::OwnedMap om(test::small_config());
+  DynamicMap& m = om.map;
+  Rng rng(61);
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < 400; ++i) {
+    pts.emplace_back(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1));
+  }
+  ASSERT_EQ(m.insert_scan(Eigen::Vector3f(0.01f, 0.02f, 0.03f), pts.data(), pts.size(), 1.8f),
+            Status::kOk);
+  for (int n = 0; n < 300; ++n) {
+    const Eigen::Vector3f from(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1));
+    const Eigen::Vector3f to(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1));
+    for (bool unknown_blocks : {false, true}) {
+      SegmentHit hit;
+      ASSERT_EQ(m.first_blocking(from, to, unknown_blocks, hit), Status::kOk);
+      const double inv = 1.0 / 0.1f;
+      const double a[3] = {from.x() * inv, from.y() * inv, from.z() * inv};
+      const double b[3] = {to.x() * inv, to.y() * inv, to.z() * inv};
+      VoxelRay ray(a, b);
+      bool found = false;
+      VoxelKey first;
+      for (;;) {
+        const VoxelKey k{ray.key()[0], ray.key()[1], ray.key()[2]};
+        const VoxelState s = m.state(k);
+        if (s == VoxelState::kOccupied || (unknown_blocks && s == VoxelState::kUnknown)) {
+          found = true;
+          first = k;
+          break;
+        }
+        if (ray.remaining() == 0) break;
+        ray.step();
+      }
+      ASSERT_EQ(hit.found, found);
+      if (found) {
+        EXPECT_EQ(hit.key, first);
+      }
+    }
+  }
 }
 
 }  // namespace
