@@ -565,3 +565,66 @@ TEST(RrtStar, HashedAndDenseGridsGrowTheSameTree) {
 
 }  // namespace
 }  // namespace revisit::plan
+
+namespace revisit::plan {
+namespace {
+
+// A random mix of every mutating operation (growth into a full arena with pruning, goal
+// searches, re-rooting, obstacles appearing followed by re-rooting); after each one the tree's
+// invariants hold and every edge passes the brute-force collision check against the map as it
+// is now.
+TEST(RrtStar, RandomMixOfOperationsKeepsTheTreeValid) {
+  Scene s(100);
+  s.add_clutter(70);
+  s.init();
+  Rng rng(70);
+  EdgeAudit audit{s.blocked(), {}};
+  std::vector<NodeIndex> branch(100);
+  int reroots = 0, obstacles = 0, searches = 0;
+  for (int round = 0; round < 80; ++round) {
+    const std::uint32_t op = rng.below(5);
+    if (op <= 1) {
+      ASSERT_EQ(s.planner.grow(rng, 150), Status::kOk);
+    } else if (op == 2) {
+      GoalQuery q;
+      q.goal = {rng.uniform(0.5f, 9.5f), rng.uniform(0.5f, 9.5f), rng.uniform(0.5f, 2.5f)};
+      q.max_iterations = 60;
+      q.stop_at_first = rng.below(2) == 0;
+      const Status st = s.planner.find_path(q, rng, nullptr);
+      ASSERT_TRUE(st == Status::kOk || st == Status::kNotFound);
+      ++searches;
+    } else {
+      if (op == 4) {  // an obstacle appears somewhere (not on the root), then we must re-root
+        const Vec3f root = s.planner.tree().node(s.planner.tree().root()).position;
+        const Vec3f c{rng.uniform(0.5f, 9.5f), rng.uniform(0.5f, 9.5f), rng.uniform(0.5f, 2.5f)};
+        if (distance(c, root) > 1.0f) {
+          s.map.fill_box(c - Vec3f{0.2f, 0.2f, 0.2f}, c + Vec3f{0.2f, 0.2f, 0.2f},
+                         VoxelState::kOccupied);
+          audit = EdgeAudit{s.blocked(), {}};
+          ++obstacles;
+        }
+      }
+      const NodeTree& t = s.planner.tree();
+      NodeIndex pick = kNoNode;
+      for (std::uint32_t tries = 0; tries < 50 && pick == kNoNode; ++tries) {
+        const auto i = static_cast<NodeIndex>(rng.below(t.slot_count()));
+        if (t.live(i)) pick = i;
+      }
+      if (pick == kNoNode) pick = t.root();
+      const std::uint32_t len = s.planner.branch(pick, branch.data(), 100);
+      ASSERT_GE(len, 1u);
+      ASSERT_EQ(s.planner.reroot(branch[len >= 2 ? 1 : 0], pick), Status::kOk);
+      ++reroots;
+    }
+    expect_tree_valid(s.planner);
+    audit.check(s.planner, s);
+    if (HasFailure()) return;
+  }
+  EXPECT_GT(reroots, 5);
+  EXPECT_GT(obstacles, 2);
+  EXPECT_GT(searches, 5);
+  EXPECT_GT(s.planner.stats().leaves_pruned, 0u);
+}
+
+}  // namespace
+}  // namespace revisit::plan
