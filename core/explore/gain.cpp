@@ -198,7 +198,10 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   }
   open_session_ = map.open_session();
   current_session_ = map.current_session();
-  cache_valid_ = false;
+  if (++generation_ == 0) {  // wrapped: forget every entry explicitly
+    for (BlockCacheEntry& e : block_cache_) e.generation = 0;
+    generation_ = 1;
+  }
   std::memset(near_bits_, 0, 2 * near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
 
@@ -208,6 +211,9 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   const float lo[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
   const float hi[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
   const float pm[3] = {p.x, p.y, p.z};
+  origin_block_ = lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3);
+  near_origin_index_ = near_half_ * (1 + static_cast<std::int32_t>(near_side_) +
+                                     static_cast<std::int32_t>(near_side_ * near_side_));
   std::uint32_t steps = 0;
   for (std::uint32_t r = 0; r < ray_count_; ++r) {
     const float* d = dirs_ + 3u * r;
@@ -239,6 +245,24 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
 }
 
 // Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
+const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
+                                              std::int32_t by, std::int32_t bz) {
+  const std::uint32_t h =
+      (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
+       static_cast<std::uint32_t>(bz) * 83492791u) &
+      (kBlockCacheSize - 1u);
+  BlockCacheEntry& e = block_cache_[h];
+  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) return e.voxels;
+  e.generation = generation_;
+  e.x = bx;
+  e.y = by;
+  e.z = bz;
+  e.voxels = map.block(map::VoxelKey{bx, by, bz});
+  ++stats_.block_lookups;
+  return e.voxels;
+}
+
+// Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
 float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                               const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
   const float* d = dirs_ + 3u * ray;
@@ -246,6 +270,10 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   std::int32_t step[3];
   float t_max[3];
   float t_delta[3];
+  const std::int32_t side = static_cast<std::int32_t>(near_side_);
+  const std::int32_t stride[3] = {1, side, side * side};
+  std::int32_t near_step[3];   // change of the near-field index per step along each axis
+  std::int32_t block_wrap[3];  // local coordinate that means "entered a new block"
   for (int a = 0; a < 3; ++a) {
     if (d[a] > 1.0e-9f) {
       step[a] = 1;
@@ -260,10 +288,10 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       t_delta[a] = kHuge;
       t_max[a] = kHuge;
     }
+    near_step[a] = step[a] * stride[a];
+    block_wrap[a] = step[a] > 0 ? 0 : 7;
   }
   const float near_t = near_radius_m_ * inv_res_;
-  const std::int32_t half = near_half_;
-  const std::uint32_t side = near_side_;
   const bool unknown_on = config_.unknown_on;
   const bool dynamic_on = config_.dynamic_on;
   const bool revisit_on = config_.revisit_on;
@@ -278,6 +306,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   // A free voxel's dynamic term counts once, from the first ray that passes it with no
   // occupied voxel within `inflation` steps after it (bit 2 of the near field); its other terms
   // count from the first ray that enters it (bit 1).
+  std::uint8_t* const seen_bits = near_bits_;
   std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
   float sum = 0.0f;
   float ring[kMaxInflation];
@@ -293,6 +322,9 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     }
     sum += value;
   };
+  const map::Voxel* block = origin_block_;
+  std::int32_t near_idx = near_origin_index_;
+  bool near = true;
   std::uint32_t n = 0;
   float t = 0.0f;
   bool hit = false;
@@ -300,33 +332,24 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     ++n;
     bool counted = true;
     std::uint32_t idx = kFarVoxel;
-    if (t < near_t) {
-      idx = static_cast<std::uint32_t>(key[0] - okey[0] + half) +
-            side * (static_cast<std::uint32_t>(key[1] - okey[1] + half) +
-                    side * static_cast<std::uint32_t>(key[2] - okey[2] + half));
-      const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
-      if ((near_bits_[idx >> 3] & mask) != 0) {
-        counted = false;
+    if (near) {
+      if (t < near_t) {
+        idx = static_cast<std::uint32_t>(near_idx);
+        const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
+        if ((seen_bits[idx >> 3] & mask) != 0) {
+          counted = false;
+        } else {
+          seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen_bits[idx >> 3] | mask);
+        }
       } else {
-        near_bits_[idx >> 3] = static_cast<std::uint8_t>(near_bits_[idx >> 3] | mask);
+        near = false;  // t only grows: no voxel of this ray can be shared from here on
       }
     }
-    const std::int32_t bk[3] = {key[0] >> 3, key[1] >> 3, key[2] >> 3};
-    if (!cache_valid_ || bk[0] != cached_block_[0] || bk[1] != cached_block_[1] ||
-        bk[2] != cached_block_[2]) {
-      cached_block_[0] = bk[0];
-      cached_block_[1] = bk[1];
-      cached_block_[2] = bk[2];
-      cached_voxels_ = map.block(map::VoxelKey{bk[0], bk[1], bk[2]});
-      cache_valid_ = true;
-      ++stats_.block_lookups;
-    }
     float dynamic = 0.0f;  // this step's free-space dynamic term (subject to inflation)
-    if (cached_voxels_ == nullptr) {
+    if (block == nullptr) {
       if (counted && unknown_on) sum += w_unknown;
     } else {
-      const map::Voxel& v =
-          cached_voxels_[(key[0] & 7) | ((key[1] & 7) << 3) | ((key[2] & 7) << 6)];
+      const map::Voxel& v = block[(key[0] & 7) | ((key[1] & 7) << 3) | ((key[2] & 7) << 6)];
       if (v.log_odds == map::kUnknownLogOdds) {
         if (counted && unknown_on) sum += w_unknown;
       } else {
@@ -358,26 +381,30 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     if (inflation == 0u) {
       commit(dynamic, idx);
     } else if (ring_count < inflation) {
-      const std::uint32_t slot = (ring_head + ring_count) % inflation;
-      ring[slot] = dynamic;
-      ring_idx[slot] = idx;
+      ring[ring_count] = dynamic;
+      ring_idx[ring_count] = idx;
       ++ring_count;
     } else {
       commit(ring[ring_head], ring_idx[ring_head]);
       ring[ring_head] = dynamic;
       ring_idx[ring_head] = idx;
-      ring_head = (ring_head + 1u) % inflation;
+      if (++ring_head == inflation) ring_head = 0;
     }
     int axis = t_max[0] < t_max[1] ? 0 : 1;
     if (t_max[2] < t_max[axis]) axis = 2;
     t = t_max[axis];
     t_max[axis] += t_delta[axis];
     key[axis] += step[axis];
+    near_idx += near_step[axis];
+    if ((key[axis] & 7) == block_wrap[axis]) {
+      block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
+    }
   }
   if (!hit) {
-    for (std::uint32_t i = 0; i < ring_count; ++i) {
-      const std::uint32_t slot = (ring_head + i) % inflation;
+    // Oldest first (the ring is full and starts at ring_head, or partly full from slot 0).
+    for (std::uint32_t i = 0, slot = ring_head; i < ring_count; ++i) {
       commit(ring[slot], ring_idx[slot]);
+      if (++slot == ring_count) slot = 0;
     }
   }
   *steps += n;

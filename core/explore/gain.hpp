@@ -102,6 +102,8 @@ class GainEvaluator {
   static bool layout(const GainConfig& config, float resolution_m, Layout* out);
   float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                  const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
+  const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
+                                 std::int32_t bz);
 
   GainConfig config_{};
   float res_m_ = 0.1f;
@@ -121,12 +123,20 @@ class GainEvaluator {
   float* sigma_table_ = nullptr;  // kSigmaEntries
   float recip_[130] = {};         // 1 / (n + 2) for counters n in [0, 127]
 
-  // Per-evaluation state shared by the rays (block cache).
+  // Per-evaluation state shared by the rays: a direct-mapped cache of block look-ups, valid for
+  // one evaluation (generation-stamped; the map may allocate blocks between evaluations).
+  struct BlockCacheEntry {
+    std::int32_t x = 0, y = 0, z = 0;
+    std::uint32_t generation = 0;
+    const map::Voxel* voxels = nullptr;
+  };
+  static constexpr std::uint32_t kBlockCacheSize = 512;
+  BlockCacheEntry block_cache_[kBlockCacheSize];
+  std::uint32_t generation_ = 0;
   std::uint32_t open_session_ = 0;
   std::uint32_t current_session_ = 0;
-  std::int32_t cached_block_[3] = {0, 0, 0};
-  const map::Voxel* cached_voxels_ = nullptr;
-  bool cache_valid_ = false;
+  const map::Voxel* origin_block_ = nullptr;
+  std::int32_t near_origin_index_ = 0;
 
   GainStats stats_{};
 };

@@ -50,7 +50,8 @@ const char* session_state_name(SessionState s) {
 
 std::size_t SessionController::required_bytes(const SessionConfig& c, std::size_t max_points) {
   return sizeof(hal::Vec3f) * max_points + sizeof(plan::Vec3f) * (c.path_capacity + 1u) +
-         sizeof(plan::Vec3f) * c.trail_capacity + 3 * kPad;
+         sizeof(plan::Vec3f) * c.trail_capacity +
+         (sizeof(plan::Vec3f) + sizeof(hal::Vec3f)) * c.clear_rays + 5 * kPad;
 }
 
 Status SessionController::init(const SessionConfig& config, const Hal& hal, map::DynamicMap* map,
@@ -72,6 +73,19 @@ Status SessionController::init(const SessionConfig& config, const Hal& hal, map:
   path_ = arena.take_array<plan::Vec3f>(config.path_capacity + 1u);
   trail_ = arena.take_array<plan::Vec3f>(config.trail_capacity);
   if (scan_points_ == nullptr || path_ == nullptr || trail_ == nullptr) return Status::kCapacity;
+  if (config.body_clear_radius_m > 0.0f && config.clear_rays > 0) {
+    clear_dirs_ = arena.take_array<plan::Vec3f>(config.clear_rays);
+    clear_points_ = arena.take_array<hal::Vec3f>(config.clear_rays);
+    if (clear_dirs_ == nullptr || clear_points_ == nullptr) return Status::kCapacity;
+    const float golden = 2.39996323f;  // pi * (3 - sqrt(5))
+    const float n = static_cast<float>(config.clear_rays);
+    for (std::uint32_t i = 0; i < config.clear_rays; ++i) {
+      const float z = 1.0f - (2.0f * static_cast<float>(i) + 1.0f) / n;
+      const float r = std::sqrt(1.0f - z * z);
+      const float a = golden * static_cast<float>(i);
+      clear_dirs_[i] = plan::Vec3f{r * std::cos(a), r * std::sin(a), z};
+    }
+  }
   scan_capacity_ = max_points;
   config_ = config;
   hal_ = hal;
@@ -132,7 +146,36 @@ bool SessionController::scan_if_due(std::uint64_t now_us) {
   s = map_->insert_scan(origin, reinterpret_cast<const float*>(scan_points_), scan.count,
                         scan.max_range_m);
   if (s != Status::kOk) ++stats_.scan_errors;
+  if (clear_dirs_ != nullptr) clear_around(origin);
   return true;
+}
+
+void SessionController::clear_around(const float origin[3]) {
+  // Rays that meet a voxel the map holds occupied stop just before it (the body is not there,
+  // the obstacle is); the others go as beyond-range points: free up to the radius, no hit.
+  const float radius = config_.body_clear_radius_m;
+  const float res = map_->resolution_m();
+  const Eigen::Vector3f o(origin[0], origin[1], origin[2]);
+  std::uint32_t n = 0;
+  for (std::uint32_t i = 0; i < config_.clear_rays; ++i) {
+    const Eigen::Vector3f d(clear_dirs_[i].x, clear_dirs_[i].y, clear_dirs_[i].z);
+    map::SegmentHit hit;
+    if (map_->first_blocking(o, o + d * radius, false, hit) != Status::kOk) continue;
+    if (!hit.found) {
+      const Eigen::Vector3f p = o + d * (2.0f * radius);
+      clear_points_[n++] = hal::Vec3f{p.x(), p.y(), p.z()};
+      continue;
+    }
+    const float reach = hit.distance_m - 0.5f * res;
+    if (reach <= res) continue;
+    const Eigen::Vector3f p = o + d * (2.0f * reach);
+    const float xyz[3] = {p.x(), p.y(), p.z()};
+    if (map_->insert_scan(origin, xyz, 1, reach) != Status::kOk) ++stats_.scan_errors;
+  }
+  if (n > 0 && map_->insert_scan(origin, reinterpret_cast<const float*>(clear_points_), n,
+                                 radius) != Status::kOk) {
+    ++stats_.scan_errors;
+  }
 }
 
 bool SessionController::budget_spent(std::uint64_t now_us) const {
@@ -357,6 +400,12 @@ void SessionController::follow_path(const hal::Pose& pose, std::uint64_t now_us)
   } else {
     state_ = SessionState::kPlanningHome;
   }
+}
+
+void SessionController::abort() {
+  if (!in_session()) return;
+  hal_.motion->stop();
+  finish(SessionState::kFailed, hal_.clock->now_us());
 }
 
 void SessionController::finish(SessionState final_state, std::uint64_t now_us) {

@@ -35,6 +35,13 @@ struct SessionConfig {
   // When the tree cannot grow (e.g. everything around is unknown), turn on the spot once per
   // session in this many steps to look around before giving up.
   std::uint32_t spin_steps = 4;
+  // The robot's body occupies the space around it, so that space is free: every scan also
+  // clears a sphere of this radius around the sensor (rays in `clear_rays` directions, each
+  // stopping before a voxel the map holds occupied). A camera with a limited vertical FOV never
+  // sees the voxels right above and below itself, and a planner that treats unknown space as
+  // blocked could not move otherwise. 0 = off.
+  float body_clear_radius_m = 0.8f;
+  std::uint32_t clear_rays = 400;
 };
 
 enum class SessionState : std::uint8_t {
@@ -98,6 +105,9 @@ class SessionController {
   Status begin_session();
   // One control cycle: scans when due, advances the state machine. Returns the state after it.
   SessionState step(Rng& rng);
+  // Ends an open session where the robot is (e.g. the port's watchdog fired): stops the motion,
+  // closes the map session and leaves the state kFailed.
+  void abort();
 
   SessionState state() const { return state_; }
   bool in_session() const {
@@ -113,6 +123,7 @@ class SessionController {
 
  private:
   bool scan_if_due(std::uint64_t now_us);
+  void clear_around(const float origin[3]);
   void replan(const hal::Pose& pose, std::uint64_t now_us, Rng& rng);
   void fly_to_target(const hal::Pose& pose, std::uint64_t now_us);
   void plan_home(const hal::Pose& pose, std::uint64_t now_us, Rng& rng);
@@ -130,6 +141,8 @@ class SessionController {
   Explorer* explorer_ = nullptr;
 
   hal::Vec3f* scan_points_ = nullptr;
+  plan::Vec3f* clear_dirs_ = nullptr;  // unit directions (Fibonacci sphere)
+  hal::Vec3f* clear_points_ = nullptr;
   std::size_t scan_capacity_ = 0;
   plan::Vec3f* path_ = nullptr;
   std::uint32_t path_count_ = 0;

@@ -9,7 +9,7 @@
 
 // The command table: one X(name) line per command; command_<name>.cpp defines
 // `const revisit::cli::Command& revisit::cli::command_<name>()`.
-#define REVISIT_COMMANDS(X) X(insert) X(mapping_experiment)
+#define REVISIT_COMMANDS(X) X(insert) X(mapping_experiment) X(explore) X(experiments)
 
 namespace revisit::cli {
 #define REVISIT_DECLARE_COMMAND(name) const Command& command_##name();

@@ -1,0 +1,62 @@
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/explore/explorer.hpp"
+#include "core/explore/session_controller.hpp"
+#include "core/map/dynamic_map.hpp"
+#include "ports/linux/sim/depth_camera.hpp"
+#include "ports/linux/sim/kinematic_drone.hpp"
+
+namespace revisit::explore_port {
+
+// Everything one simulated exploration mission needs. Defaults are the thesis reference
+// configuration (ports/linux/config/thesis.cfg documents every parameter and holds the same
+// values); a config file overrides any of them by name.
+struct MissionConfig {
+  // What to run (set from the command line).
+  std::string world = "four-rooms-dynamic";
+  int sessions = 30;
+  std::uint64_t seed = 1;
+  // "objects": dynamic boxes redrawn every session (dynamic), or always present (static).
+  bool static_objects = false;
+  double sensor_noise_ratio = 0.0;
+  double localisation_noise_ratio = 0.0;
+
+  map::MapConfig map;
+  explore::ExplorerConfig explorer;
+  explore::SessionConfig session;
+  sim::DepthCameraConfig camera;
+  sim::DroneConfig drone;
+
+  float body_radius_m = 0.35f;      // planner's collision cylinder (drone body + margin)
+  float body_half_height_m = 0.3f;  // covers the drone's 0.25 m sphere vertically
+  float plan_z_min_m = 0.9f;        // planning bounds in z; x/y come from the world
+  float plan_z_max_m = 1.6f;
+  float plan_margin_m = 0.3f;        // planning bounds stay this far inside the world's bounds
+  double sim_step_s = 0.05;          // control cycle / simulation step
+  double session_timeout_s = 240.0;  // simulated time after which a session is declared failed
+  // Metrics.
+  double region_visited_share = 0.5;  // a region is visited when this share of its voxels was seen
+  double box_observed_share = 0.25;   // a dynamic box is re-observed at this share of its shell
+  double slice_z_m = 1.0;             // height of the heat-map slices
+};
+
+MissionConfig default_mission_config();
+
+// One named, documented parameter of MissionConfig (for config files and the report).
+struct ConfigParam {
+  std::string name;
+  std::string doc;
+  enum class Type { kFloat, kDouble, kUint, kBool } type;
+  void* field;
+};
+std::vector<ConfigParam> config_params(MissionConfig& c);
+
+// Reads `name = value` lines ('#' comments) into c. false with "file:line: message" on error.
+bool load_config_file(const std::string& path, MissionConfig& c, std::string* error);
+// The effective parameters as `name = value` lines.
+std::string describe_config(MissionConfig& c);
+
+}  // namespace revisit::explore_port

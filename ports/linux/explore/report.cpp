@@ -1,0 +1,242 @@
+#include "ports/linux/explore/report.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+namespace revisit::explore_port {
+namespace {
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string array(const std::vector<double>& v) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) out += ",";
+    out += num(v[i]);
+  }
+  return out + "]";
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'')
+      out += "'\\''";
+    else
+      out += c;
+  }
+  return out + "'";
+}
+
+}  // namespace
+
+Summary summarise(std::vector<double> v) {
+  Summary s;
+  s.count = v.size();
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  auto rank = [&](double q) {
+    std::size_t k = static_cast<std::size_t>(std::ceil(q * double(v.size())));
+    if (k < 1) k = 1;
+    return v[std::min(k, v.size()) - 1];
+  };
+  s.median = rank(0.5);
+  s.p90 = rank(0.9);
+  s.p99 = rank(0.99);
+  s.max = v.back();
+  return s;
+}
+
+std::string metrics_json(const MissionResult& r, const RunLabel& label) {
+  std::ostringstream o;
+  o << "{\n";
+  o << "  \"title\": " << quote(label.title) << ",\n";
+  o << "  \"command\": " << quote(label.flags) << ",\n";
+  o << "  \"world\": " << quote(r.world) << ",\n";
+  o << "  \"sessions\": " << r.sessions << ",\n";
+  o << "  \"collisions\": " << r.collisions << ",\n";
+  o << "  \"return_home_rate\": " << num(r.return_home_rate) << ",\n";
+  o << "  \"regions\": {";
+  bool first = true;
+  for (const auto& [name, rate] : r.regions) {
+    o << (first ? "" : ", ") << quote(name) << ": " << num(rate);
+    first = false;
+  }
+  o << "},\n";
+  o << "  \"dynamic_region\": " << (r.dynamic_region.empty() ? "null" : quote(r.dynamic_region))
+    << ",\n";
+  std::vector<double> lat(r.latencies.begin(), r.latencies.end());
+  const Summary l = summarise(lat);
+  o << "  \"detection_latency_sessions\": {\"median\": " << (l.count ? num(l.median) : "null")
+    << ", \"p90\": " << (l.count ? num(l.p90) : "null") << ", \"count\": " << l.count
+    << ", \"unresolved\": " << r.unresolved_changes << "},\n";
+  o << "  \"staleness_mean\": " << num(r.staleness_mean) << ",\n";
+  o << "  \"brier_p_fo\": " << num(r.brier_fo) << ",\n";
+  o << "  \"brier_p_of\": " << num(r.brier_of) << ",\n";
+  o << "  \"brier_counts\": {\"p_fo\": " << r.brier_fo_count << ", \"p_of\": " << r.brier_of_count
+    << "},\n";
+  const Summary p = summarise(r.replan_ms);
+  o << "  \"replan_ms\": {\"median\": " << num(p.median) << ", \"p99\": " << num(p.p99)
+    << ", \"max\": " << num(p.max) << ", \"count\": " << p.count << "},\n";
+  o << "  \"gain_voxel_steps_per_evaluation\": " << num(r.gain_voxel_steps_per_eval) << ",\n";
+  o << "  \"wall_time_s\": " << num(r.wall_time_s) << ",\n";
+  o << "  \"per_session\": [\n";
+  for (std::size_t i = 0; i < r.records.size(); ++i) {
+    const SessionRecord& s = r.records[i];
+    o << "    {\"session\": " << s.session << ", \"duration_s\": " << num(s.duration_s)
+      << ", \"explore_s\": " << num(s.explore_s) << ", \"distance_m\": " << num(s.distance_m)
+      << ", \"replans\": " << s.replans << ", \"scans\": " << s.scans
+      << ", \"collisions\": " << s.collisions << ", \"targets_reached\": " << s.targets_reached
+      << ", \"targets_abandoned\": " << s.targets_abandoned
+      << ", \"blacklisted\": " << s.blacklisted << ", \"home_searches\": " << s.home_searches
+      << ", \"returned_home\": " << (s.returned_home ? "true" : "false")
+      << ", \"used_trail\": " << (s.used_trail ? "true" : "false")
+      << ", \"ended_no_gain\": " << (s.ended_no_gain ? "true" : "false")
+      << ", \"known_voxels\": " << s.known_voxels << ", \"explored_m3\": " << num(s.explored_m3)
+      << ", \"observed_voxels\": " << s.observed_voxels
+      << ", \"staleness_at_start\": " << num(s.staleness) << ", \"regions_visited\": [";
+    for (std::size_t k = 0; k < s.regions_visited.size(); ++k) {
+      o << (k ? ", " : "") << quote(s.regions_visited[k]);
+    }
+    o << "], \"state\": " << quote(s.state) << "}" << (i + 1 < r.records.size() ? "," : "") << "\n";
+  }
+  o << "  ]\n}\n";
+  return o.str();
+}
+
+std::string plot_script_path() {
+  const char* env = std::getenv("REVISIT_PLOT_EXPLORE");
+  if (env != nullptr && *env != '\0') return env;
+  return REVISIT_EXPLORE_PLOT_SCRIPT;
+}
+
+bool plot_slices(const std::string& dir, const std::string& title, std::string* message) {
+  const std::string script = plot_script_path();
+  struct stat st;
+  if (stat(script.c_str(), &st) != 0) {
+    *message = "plotting script not found: " + script;
+    return false;
+  }
+  const std::string cmd = "/usr/bin/python3 " + shell_quote(script) + " " + shell_quote(dir) + " " +
+                          shell_quote(title) + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) {
+    *message = "cannot run /usr/bin/python3";
+    return false;
+  }
+  std::string out;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) out += buf;
+  const int rc = pclose(pipe);
+  if (rc != 0) {
+    *message = "plotting failed: " + out;
+    return false;
+  }
+  return true;
+}
+
+std::vector<std::pair<std::string, std::string>> write_mission_outputs(
+    const std::string& dir, const MissionResult& r, const RunLabel& label,
+    const std::string& config_text, std::string* warnings) {
+  std::vector<std::pair<std::string, std::string>> wrote;
+  {
+    std::ofstream f(dir + "/metrics.json");
+    f << metrics_json(r, label);
+    wrote.push_back({dir + "/metrics.json", "metrics, overall and per session"});
+  }
+  {
+    const MissionMetrics::Slice& s = r.slice;
+    std::ofstream f(dir + "/slice.json");
+    std::vector<double> solid(s.solid.begin(), s.solid.end());
+    f << "{\"nx\": " << s.nx << ", \"ny\": " << s.ny << ", \"x0\": " << num(s.x0)
+      << ", \"y0\": " << num(s.y0) << ", \"res\": " << num(s.res) << ", \"z\": " << num(s.z)
+      << ", \"sessions\": " << r.sessions << ",\n \"visitation\": " << array(s.visitation)
+      << ",\n \"solid\": " << array(solid) << ",\n \"p_fo\": " << array(s.p_fo)
+      << ",\n \"p_of\": " << array(s.p_of) << "}\n";
+    wrote.push_back({dir + "/slice.json", "heat-map slice data"});
+  }
+  {
+    std::ofstream f(dir + "/sessions.csv");
+    f << "session,duration_s,explore_s,distance_m,replans,collisions,returned_home,ended_no_gain,"
+         "used_trail,known_voxels,observed_voxels,staleness_at_start,regions_visited\n";
+    for (const SessionRecord& s : r.records) {
+      std::string regions;
+      for (const std::string& g : s.regions_visited) regions += (regions.empty() ? "" : " ") + g;
+      f << s.session << "," << num(s.duration_s) << "," << num(s.explore_s) << ","
+        << num(s.distance_m) << "," << s.replans << "," << s.collisions << ","
+        << (s.returned_home ? 1 : 0) << "," << (s.ended_no_gain ? 1 : 0) << ","
+        << (s.used_trail ? 1 : 0) << "," << s.known_voxels << "," << s.observed_voxels << ","
+        << num(s.staleness) << "," << regions << "\n";
+    }
+    wrote.push_back({dir + "/sessions.csv", "one line per session"});
+  }
+  std::string message;
+  const bool plotted = plot_slices(dir, label.title, &message);
+  if (plotted) {
+    wrote.push_back({dir + "/visitation.png", "visitation heat map (11 bins + never)"});
+    wrote.push_back({dir + "/p_fo.png", "learned P(free -> occupied)"});
+    wrote.push_back({dir + "/p_of.png", "learned P(occupied -> free)"});
+  } else if (warnings != nullptr) {
+    *warnings += message + "\n";
+  }
+  {
+    std::ofstream f(dir + "/report.md");
+    const Summary p = summarise(r.replan_ms);
+    std::vector<double> lat(r.latencies.begin(), r.latencies.end());
+    const Summary l = summarise(lat);
+    f << "# Exploration: " << label.title << "\n\n";
+    f << "Reproduce: `" << label.flags << "`\n\n";
+    f << "| | |\n|---|---|\n";
+    f << "| sessions | " << r.sessions << " |\n";
+    f << "| collisions | " << r.collisions << " |\n";
+    f << "| return home | " << num(100.0 * r.return_home_rate) << "% |\n";
+    f << "| change-detection latency (sessions, 1 = seen in the session of the change) | median "
+      << (l.count ? num(l.median) : "-") << ", p90 " << (l.count ? num(l.p90) : "-") << " over "
+      << l.count << " changes (" << r.unresolved_changes << " not yet re-observed) |\n";
+    f << "| staleness (share of known voxels wrong at session start, mean) | "
+      << num(r.staleness_mean) << " |\n";
+    f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
+    f << "| replan time (ms) | median " << num(p.median) << ", p99 " << num(p.p99) << ", max "
+      << num(p.max) << " over " << p.count << " replans |\n";
+    f << "| wall time | " << num(r.wall_time_s) << " s |\n\n";
+    f << "## Regions (share of sessions in which at least half of the region was observed)\n\n";
+    f << "| region | visitation rate |\n|---|---|\n";
+    for (const auto& [name, rate] : r.regions) {
+      f << "| " << name << (name == r.dynamic_region ? " (dynamic objects)" : "") << " | "
+        << num(rate) << " |\n";
+    }
+    f << "\n";
+    if (plotted) {
+      f << "## Visitation (horizontal slice at z = " << num(r.slice.z) << " m)\n\n";
+      f << "![visitation](visitation.png)\n\n";
+      f << "## Learned transition probabilities\n\n![p_fo](p_fo.png) ![p_of](p_of.png)\n\n";
+    } else {
+      f << "(pictures not drawn: " << message << ")\n\n";
+    }
+    f << "## Per session\n\nSee `sessions.csv` and `metrics.json` (`per_session`).\n\n";
+    f << "## Configuration\n\n```\n" << config_text << "```\n";
+    wrote.push_back({dir + "/report.md", "report"});
+  }
+  return wrote;
+}
+
+}  // namespace revisit::explore_port
