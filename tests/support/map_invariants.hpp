@@ -9,7 +9,14 @@
 
 namespace revisit::test {
 
-inline std::string check_map_invariants(const map::DynamicMap& m) {
+// The checker's own compares are not worth a fuzzer's coverage tracing (they dominated its time).
+#if defined(__clang__)
+#define REVISIT_NO_COVERAGE __attribute__((no_sanitize("coverage")))
+#else
+#define REVISIT_NO_COVERAGE
+#endif
+
+REVISIT_NO_COVERAGE inline std::string check_map_invariants(const map::DynamicMap& m) {
   using namespace revisit::map;
   if (!m.initialised()) return "map not initialised";
   const MapStats s = m.stats();
