@@ -3,6 +3,7 @@ revisit_add_gtest(test_map SOURCES
   test_insert_reference.cpp
   test_presets.cpp
   test_sessions.cpp
+  test_session_reference.cpp
   test_capacity.cpp
   test_bad_points.cpp
   test_no_allocation.cpp
