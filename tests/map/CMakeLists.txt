@@ -7,4 +7,5 @@ revisit_add_gtest(test_map SOURCES
   test_capacity.cpp
   test_bad_points.cpp
   test_no_allocation.cpp
-  test_queries.cpp)
+  test_queries.cpp
+  test_robustness.cpp)
