@@ -2,8 +2,10 @@
 // through it.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -142,6 +144,79 @@ TEST_F(FileStorageTest, ATruncatedMapFileIsRefusedAndTheMapKept) {
   const std::uint32_t before = fingerprint(b.map);
   EXPECT_EQ(map::load_map(b.map, s, "map.rvm"), Status::kTruncated);
   EXPECT_EQ(fingerprint(b.map), before);
+}
+
+// Forwards to a real storage, but its sink kills the whole process after `budget` bytes: a
+// power cut in the middle of a save, at a byte offset of our choosing.
+class DyingStorage final : public hal::Storage {
+ public:
+  DyingStorage(hal::Storage& real, std::size_t budget) : real_(real), budget_(budget) {}
+  Status begin_write(const char* name, ByteSink** sink) override {
+    const Status s = real_.begin_write(name, &sink_.real);
+    sink_.left = budget_;
+    *sink = &sink_;
+    return s;
+  }
+  Status commit_write() override { return real_.commit_write(); }
+  void abort_write() override { real_.abort_write(); }
+  Status open_read(const char* name, ByteSource** source) override {
+    return real_.open_read(name, source);
+  }
+  void close_read() override { real_.close_read(); }
+
+ private:
+  struct Sink final : ByteSink {
+    Status write(const void* data, std::size_t n) override {
+      const auto* p = static_cast<const std::uint8_t*>(data);
+      const std::size_t now = n < left ? n : left;
+      if (now > 0 && real->write(p, now) != Status::kOk) return Status::kIoError;
+      left -= now;
+      if (now < n) ::raise(SIGKILL);
+      return Status::kOk;
+    }
+    Status sync() override { return real->sync(); }
+    ByteSink* real = nullptr;
+    std::size_t left = 0;
+  };
+  hal::Storage& real_;
+  std::size_t budget_;
+  Sink sink_;
+};
+
+TEST_F(FileStorageTest, AProcessKilledMidSaveLeavesThePreviousMapLoadable) {
+  TestMap old_map(persist_config());
+  build_history(old_map.map, 71);
+  TestMap new_map(persist_config());
+  build_history(new_map.map, 72, 6);
+  const std::size_t size = map::map_file_bytes(new_map.map);
+  {
+    ports::FileStorage s(dir);
+    ASSERT_EQ(map::save_map(old_map.map, s, "map"), Status::kOk);
+  }
+  for (std::size_t k :
+       {std::size_t{0}, std::size_t{1}, std::size_t{95}, std::size_t{96}, size / 2, size - 1}) {
+    const pid_t child = ::fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      ports::FileStorage s(dir);
+      DyingStorage dying(s, k);
+      (void)map::save_map(new_map.map, dying, "map");
+      ::_exit(0);  // not reached: the sink kills the process
+    }
+    int status = 0;
+    ASSERT_EQ(::waitpid(child, &status, 0), child);
+    ASSERT_TRUE(WIFSIGNALED(status)) << k;
+    EXPECT_TRUE(exists("map.tmp")) << k;  // the torn new version, never switched to
+    ports::FileStorage s(dir);
+    TestMap loaded(persist_config());
+    ASSERT_EQ(map::load_map(loaded.map, s, "map"), Status::kOk) << k;
+    EXPECT_EQ(MapSnapshot::of(loaded.map), MapSnapshot::of(old_map.map)) << k;
+  }
+  ports::FileStorage s(dir);
+  ASSERT_EQ(map::save_map(new_map.map, s, "map"), Status::kOk);
+  TestMap loaded(persist_config());
+  ASSERT_EQ(map::load_map(loaded.map, s, "map"), Status::kOk);
+  EXPECT_EQ(MapSnapshot::of(loaded.map), MapSnapshot::of(new_map.map));
 }
 
 }  // namespace
