@@ -228,7 +228,9 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
         if (t < t_end) t_end = t;
       }
     }
-    bins_[ray_bin_[r]] += cast_ray(map, r, origin, okey, t_end * inv_res_, &steps);
+    // A voxel entered exactly where the ray leaves the bounds lies outside them: stop a hair
+    // short of the exit so that rounding never lets it in.
+    bins_[ray_bin_[r]] += cast_ray(map, r, origin, okey, t_end * inv_res_ - 1.0e-3f, &steps);
   }
   std::uint32_t first = 0;
   float gain = 0.0f;

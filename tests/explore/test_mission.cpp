@@ -1,0 +1,56 @@
+// End to end: a few short simulated sessions (world, depth camera, drone, map, planner, session
+// controller, metrics) fly without collision and always come home.
+#include <gtest/gtest.h>
+
+#include "ports/linux/explore/mission.hpp"
+#include "ports/linux/sim/builtin_worlds.hpp"
+
+namespace revisit::explore_port {
+namespace {
+
+MissionConfig light(const std::string& world, int sessions) {
+  MissionConfig c = default_mission_config();
+  c.world = world;
+  c.sessions = sessions;
+  c.explorer.nodes_per_replan = 120;
+  c.explorer.max_iterations_per_replan = 1200;
+  c.session.budget_s = 10.0f;
+  c.map.block_capacity = 4096;
+  return c;
+}
+
+TEST(Mission, ShortMissionHasNoCollisionAndAlwaysReturnsHome) {
+  MissionConfig c = light("four-rooms-dynamic", 3);
+  sim::WorldParseResult w = sim::load_world(c.world);
+  ASSERT_TRUE(w.ok);
+  MissionResult r;
+  std::string error;
+  ASSERT_TRUE(run_mission(c, w.world, &r, nullptr, &error)) << error;
+  ASSERT_EQ(r.records.size(), 3u);
+  EXPECT_EQ(r.collisions, 0u);
+  EXPECT_EQ(r.return_home_rate, 1.0);
+  for (const SessionRecord& s : r.records) {
+    EXPECT_TRUE(s.returned_home) << "session " << s.session;
+    EXPECT_GT(s.distance_m, 1.0) << "session " << s.session;
+    EXPECT_GT(s.observed_voxels, 0u);
+  }
+  EXPECT_EQ(r.regions.size(), 5u);
+  EXPECT_EQ(r.dynamic_region, "west");
+  EXPECT_FALSE(r.replan_ms.empty());
+}
+
+TEST(Mission, SameSeedSameMission) {
+  MissionConfig c = light("empty-room", 1);
+  sim::WorldParseResult w = sim::load_world(c.world);
+  ASSERT_TRUE(w.ok);
+  MissionResult a, b;
+  std::string error;
+  MissionConfig c2 = c;
+  ASSERT_TRUE(run_mission(c, w.world, &a, nullptr, &error)) << error;
+  ASSERT_TRUE(run_mission(c2, w.world, &b, nullptr, &error)) << error;
+  EXPECT_EQ(a.records[0].distance_m, b.records[0].distance_m);
+  EXPECT_EQ(a.records[0].known_voxels, b.records[0].known_voxels);
+}
+
+}  // namespace
+}  // namespace revisit::explore_port

@@ -1,0 +1,240 @@
+// SessionController with a scripted HAL: the state machine's transitions and failure paths.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <vector>
+
+#include "core/explore/session_controller.hpp"
+#include "tests/explore/scripted_hal.hpp"
+#include "tests/explore/test_map.hpp"
+#include "tests/support/alloc_counter.hpp"
+
+namespace revisit::explore {
+namespace {
+
+ExplorerConfig explorer_config() {
+  ExplorerConfig c;
+  c.nodes_per_replan = 40;
+  c.max_iterations_per_replan = 400;
+  c.planner.capacity = 300;
+  c.planner.bounds = plan::Aabb{{-5, -5, 0.5f}, {5, 5, 1.5f}};
+  c.planner.extension_range_m = 1.5f;
+  c.planner.connection_radius_m = 1.5f;
+  c.planner.sampling_half_extents_m = {4, 4, 0.5f};
+  c.gain.range_m = 2.0f;
+  c.gain.yaw_bins = 36;
+  c.gain.ray_rows = 3;
+  c.gain.bounds = plan::Aabb{{-5, -5, 0}, {5, 5, 2}};
+  c.home_query.max_iterations = 300;
+  return c;
+}
+
+// Everything a session needs, with a blind sensor and a teleporting (or stuck) motion. The
+// explorer's gain looks at a hand-built map (all unknown: always something to see).
+struct Rig {
+  explicit Rig(SessionConfig sc = {}) : motion(sc.home), sensor(&motion) {
+    map::MapConfig mc;
+    mc.block_capacity = 64;
+    ec = explorer_config();
+    buffer.resize(map::DynamicMap::required_bytes(mc) + Explorer::required_bytes(ec, 0.1f) +
+                  SessionController::required_bytes(sc, sensor.info().max_points()) + 1024);
+    MemoryArena arena(buffer.data(), buffer.size());
+    EXPECT_EQ(dmap.init(mc, arena), Status::kOk);
+    EXPECT_EQ(explorer.init(ec, 0.1f, arena, &checker, &gain_map), Status::kOk);
+    SessionController::Hal hal;
+    hal.sensor = &sensor;
+    hal.pose = &motion;
+    hal.motion = &motion;
+    hal.clock = &clock;
+    EXPECT_EQ(controller.init(sc, hal, &dmap, &explorer, arena), Status::kOk);
+  }
+  // Steps until the session is over (or max_steps); records every state seen.
+  void run(int max_steps = 5000) {
+    for (int i = 0; i < max_steps && controller.in_session(); ++i) {
+      states.push_back(controller.step(rng));
+      clock.advance_s(0.1);
+      if (on_step) on_step(*this);
+    }
+  }
+  bool saw(SessionState s) const {
+    for (SessionState x : states)
+      if (x == s) return true;
+    return false;
+  }
+
+  ExplorerConfig ec;
+  test::ManualClock clock;
+  test::ScriptedMotion motion;
+  test::BlindSensor sensor;
+  test::SwitchChecker checker;
+  test::HandMap gain_map;
+  std::vector<unsigned char> buffer;
+  map::DynamicMap dmap;
+  Explorer explorer;
+  SessionController controller;
+  Rng rng{3};
+  std::vector<SessionState> states;
+  void (*on_step)(Rig&) = nullptr;
+};
+
+SessionConfig short_session() {
+  SessionConfig c;
+  c.budget_s = 2.0f;
+  c.scan_period_s = 0.2f;
+  c.target_timeout_s = 0.5f;
+  c.waypoint_timeout_s = 0.5f;
+  c.body_clear_radius_m = 0.0f;
+  return c;
+}
+
+TEST(Session, ExploresThenReturnsHomeAndClosesTheMapSession) {
+  Rig rig(short_session());
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  EXPECT_TRUE(rig.dmap.in_session());
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(rig.saw(SessionState::kFlyingToTarget));
+  EXPECT_TRUE(rig.saw(SessionState::kReturning));
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_TRUE(s.returned_home);
+  EXPECT_GT(s.replans, 1u);
+  EXPECT_GT(s.targets_reached, 0u);
+  EXPECT_GE(s.explore_s, 2.0f);
+  EXPECT_GT(s.scans, 5u);
+  EXPECT_FALSE(rig.dmap.in_session());
+  EXPECT_EQ(rig.dmap.stats().sessions_completed, 1u);
+  hal::Pose p;
+  rig.motion.pose(&p, nullptr);
+  EXPECT_LE(std::hypot(p.position.x, p.position.y, p.position.z - 1.0f), 0.3f);
+  // The next session can begin.
+  EXPECT_EQ(rig.controller.begin_session(), Status::kOk);
+}
+
+TEST(Session, BeginAwayFromHomeIsRefused) {
+  Rig rig(short_session());
+  rig.motion.place(hal::Pose{{3, 0, 1}, 0});
+  EXPECT_EQ(rig.controller.begin_session(), Status::kWrongState);
+  EXPECT_FALSE(rig.dmap.in_session());
+}
+
+TEST(Session, BeginTwiceIsRefused) {
+  Rig rig(short_session());
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  EXPECT_EQ(rig.controller.begin_session(), Status::kWrongState);
+}
+
+TEST(Session, NoPositiveGainReturnsHomeEarly) {
+  Rig rig(short_session());
+  rig.gain_map.set_session(1, true);
+  for (int x = -60; x <= 60; ++x)
+    for (int y = -60; y <= 60; ++y)
+      for (int z = 0; z < 20; ++z) rig.gain_map.set({x, y, z}, false, 1);
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(rig.controller.stats().ended_no_gain);
+  EXPECT_EQ(rig.controller.stats().replans, 1u);
+  EXPECT_LT(rig.controller.stats().explore_s, 2.0f);
+}
+
+TEST(Session, UnreachableTargetsAreBlacklisted) {
+  SessionConfig c = short_session();
+  c.max_target_attempts = 1;
+  Rig rig(c);
+  rig.motion.stuck = true;  // never arrives anywhere (but is at home all along)
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_GT(s.targets_abandoned, 0u);
+  EXPECT_EQ(s.blacklisted, s.targets_abandoned);
+  EXPECT_EQ(rig.explorer.blacklist_size(), s.blacklisted);
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);  // it never left home
+}
+
+TEST(Session, RepeatedFailuresNearOneTargetAreCountedBeforeBlacklisting) {
+  SessionConfig c = short_session();
+  c.max_target_attempts = 1000;  // never reached: nothing is blacklisted
+  Rig rig(c);
+  rig.motion.stuck = true;
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_GT(rig.controller.stats().targets_abandoned, 0u);
+  EXPECT_EQ(rig.controller.stats().blacklisted, 0u);
+}
+
+TEST(Session, NoPathHomeFallsBackOnTheFlownTrail) {
+  Rig rig(short_session());
+  rig.on_step = [](Rig& r) {
+    if (r.controller.state() == SessionState::kPlanningHome) r.checker.block_all = true;
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(s.used_trail);
+  EXPECT_EQ(s.home_searches, rig.controller.config().home_search_attempts);
+  EXPECT_TRUE(s.returned_home);
+}
+
+TEST(Session, StuckOnTheWayHomeFailsAndStillClosesTheMapSession) {
+  Rig rig(short_session());
+  rig.on_step = [](Rig& r) {
+    if (r.controller.state() == SessionState::kPlanningHome) {
+      r.checker.block_all = true;
+      r.motion.stuck = true;
+    }
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kFailed);
+  EXPECT_FALSE(rig.controller.stats().returned_home);
+  EXPECT_FALSE(rig.dmap.in_session());
+}
+
+TEST(Session, ReplanLimitTurnsHome) {
+  SessionConfig c = short_session();
+  c.budget_s = 1000.0f;
+  c.max_replans = 5;
+  Rig rig(c);
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(rig.controller.stats().hit_replan_limit);
+  EXPECT_EQ(rig.controller.stats().replans, 5u);
+}
+
+TEST(Session, DistanceBudgetEndsExploring) {
+  SessionConfig c = short_session();
+  c.budget_s = 0.0f;
+  c.budget_m = 3.0f;
+  Rig rig(c);
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_FALSE(rig.controller.stats().hit_replan_limit);
+  EXPECT_GE(rig.controller.stats().distance_m, 3.0f);
+}
+
+TEST(Session, AbortClosesTheSession) {
+  Rig rig(short_session());
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.controller.step(rig.rng);
+  rig.controller.abort();
+  EXPECT_EQ(rig.controller.state(), SessionState::kFailed);
+  EXPECT_FALSE(rig.dmap.in_session());
+}
+
+TEST(Session, ASessionNeverAllocates) {
+  Rig rig(short_session());
+  test::AllocationScope scope;
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  for (int i = 0; i < 2000 && rig.controller.in_session(); ++i) {
+    rig.controller.step(rig.rng);
+    rig.clock.advance_s(0.1);
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+}
+
+}  // namespace
+}  // namespace revisit::explore
