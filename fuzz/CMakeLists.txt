@@ -8,7 +8,7 @@
 #   A crash, leak, sanitizer report or timeout fails the test. The seed corpus is only read; new
 #   inputs go to a scratch folder in the build tree that is emptied before each run. Executions
 #   of each run are written to <build>/fuzz-stats/NAME.txt.
-#   For long runs: build/fuzz/fuzz/NAME fuzz/corpus/NAME/ -max_total_time=3600 (see README).
+#   For long runs: tools/fuzz-run [SECONDS_PER_TARGET] [NAME ...].
 #
 # Each target lives in fuzz/<dir>/ (its own CMakeLists.txt, picked up below).
 set(REVISIT_FUZZ_RUNS 200000 CACHE STRING "Inputs per fuzz smoke run (upper bound)")
