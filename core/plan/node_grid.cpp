@@ -1,6 +1,7 @@
 #include "core/plan/node_grid.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace revisit::plan {
 namespace {
@@ -16,11 +17,35 @@ std::int32_t cell_coord(float v, float limit) {
 
 float min2(float a, float b) { return a < b ? a : b; }
 
+// Four-lane vectors (GNU vector extensions: SSE on x86-64, NEON on aarch64, lowered to scalar
+// code on the Cortex-M7) for the scans over the position arrays. The float operations per lane
+// are exactly the scalar ones (no contraction, see the compile options), so scans give the
+// same bits as d2_of().
+using F4 = float __attribute__((vector_size(16)));
+using I4 = std::int32_t __attribute__((vector_size(16)));
+constexpr std::uint32_t kLanes = 4;
+
+F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+F4 splat4(float v) { return F4{v, v, v, v}; }
+
+// Scans take two vectors per step (two independent dependency chains). Slot arrays are
+// padded to whole steps; the padding holds +inf like an empty slot.
+constexpr std::uint32_t kStep = 2 * kLanes;
+std::uint32_t padded(std::uint32_t n) { return (n + kStep - 1) / kStep * kStep; }
+
+F4 select4(I4 mask, F4 a, F4 b) {
+  return reinterpret_cast<F4>((mask & reinterpret_cast<I4>(a)) | (~mask & reinterpret_cast<I4>(b)));
+}
+
 }  // namespace
 
 std::size_t NodeGrid::required_bytes(std::uint32_t node_capacity, std::uint32_t bucket_count) {
-  const std::size_t n = node_capacity;
-  return static_cast<std::size_t>(bucket_count) * sizeof(NodeIndex) + 4 * n * sizeof(float) +
+  const std::size_t n = padded(node_capacity);
+  return static_cast<std::size_t>(bucket_count) * sizeof(NodeIndex) + 3 * n * sizeof(float) +
          2 * n * sizeof(NodeIndex) + n * sizeof(CellKey) + 8 * 16;
 }
 
@@ -37,20 +62,19 @@ Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& boun
       std::fabs(bounds.max.y) > limit || std::fabs(bounds.max.z) > limit) {
     return Status::kInvalidArgument;
   }
-  const std::uint32_t n = tree.capacity();
+  const std::uint32_t n = padded(tree.capacity());
   NodeIndex* heads = arena.take_array<NodeIndex>(bucket_count);
   float* xs = arena.take_array<float>(n);
   float* ys = arena.take_array<float>(n);
   float* zs = arena.take_array<float>(n);
-  float* scratch = arena.take_array<float>(n);
   NodeIndex* next = arena.take_array<NodeIndex>(n);
   NodeIndex* prev = arena.take_array<NodeIndex>(n);
   CellKey* cell = arena.take_array<CellKey>(n);
-  if (heads == nullptr || xs == nullptr || ys == nullptr || zs == nullptr || scratch == nullptr ||
-      next == nullptr || prev == nullptr || cell == nullptr) {
+  if (heads == nullptr || xs == nullptr || ys == nullptr || zs == nullptr || next == nullptr ||
+      prev == nullptr || cell == nullptr) {
     return Status::kCapacity;
   }
-  heads_ = heads, x_ = xs, y_ = ys, z_ = zs, scratch_ = scratch;
+  heads_ = heads, x_ = xs, y_ = ys, z_ = zs;
   next_ = next, prev_ = prev, cell_ = cell;
   bucket_count_ = bucket_count;
   cell_m_ = cell_m;
@@ -73,7 +97,7 @@ Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& boun
 
 void NodeGrid::clear() {
   for (std::uint32_t b = 0; b < bucket_count_; ++b) heads_[b] = kNoNode;
-  for (std::uint32_t i = 0; i < tree_->capacity(); ++i) x_[i] = y_[i] = z_[i] = INFINITY;
+  for (std::uint32_t i = 0; i < padded(tree_->capacity()); ++i) x_[i] = y_[i] = z_[i] = INFINITY;
 }
 
 NodeGrid::Cell NodeGrid::cell_of(const Vec3f& p) const {
@@ -126,15 +150,6 @@ void NodeGrid::remove(NodeIndex node) {
   x_[node] = y_[node] = z_[node] = INFINITY;
 }
 
-std::uint32_t NodeGrid::scan_all(const Vec3f& p) const {
-  const std::uint32_t n = tree_->slot_count();
-  for (std::uint32_t i = 0; i < n; ++i) {  // no branches: the compiler vectorises this
-    const float dx = x_[i] - p.x, dy = y_[i] - p.y, dz = z_[i] - p.z;
-    scratch_[i] = dx * dx + dy * dy + dz * dz;
-  }
-  return n;
-}
-
 float NodeGrid::gap2(float v, std::int32_t k) const {
   const float a = static_cast<float>(k) * cell_m_;
   const float g = v < a ? a - v : (v > a + cell_m_ ? v - a - cell_m_ : 0.0f);
@@ -159,15 +174,27 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
                               static_cast<std::uint64_t>(hi.z >= lo.z ? hi.z - lo.z + 1 : 0);
   // A cell visit costs about as much as scanning kScanNodesPerCell slots.
   if (tree_->slot_count() <= cells * kScanNodesPerCell) {
-    const std::uint32_t n = scan_all(p);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      if (!(scratch_[i] <= r2)) continue;
-      if (count == capacity) {
-        more = true;
-        break;
+    // One pass over whole vectors; a vector with no slot in range (the common case) costs
+    // one compare and one test.
+    const std::uint32_t n = padded(tree_->slot_count());
+    const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), vr2 = splat4(r2);
+    for (std::uint32_t i = 0; i < n && !more; i += kStep) {
+      const std::uint32_t j = i + kLanes;
+      const F4 ax = load4(x_ + i) - px, ay = load4(y_ + i) - py, az = load4(z_ + i) - pz;
+      const F4 bx = load4(x_ + j) - px, by = load4(y_ + j) - py, bz = load4(z_ + j) - pz;
+      F4 d2[2] = {ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz};
+      const I4 in[2] = {d2[0] <= vr2, d2[1] <= vr2};
+      const I4 any = in[0] | in[1];
+      if ((any[0] | any[1] | any[2] | any[3]) == 0) continue;
+      for (std::uint32_t k = 0; k < kStep; ++k) {
+        if (in[k / kLanes][k % kLanes] == 0) continue;
+        if (count == capacity) {
+          more = true;
+          break;
+        }
+        if (out_d2 != nullptr) out_d2[count] = d2[k / kLanes][k % kLanes];
+        out[count++] = static_cast<NodeIndex>(i + k);
       }
-      if (out_d2 != nullptr) out_d2[count] = scratch_[i];
-      out[count++] = static_cast<NodeIndex>(i);
     }
     if (truncated != nullptr) *truncated = more;
     return count;
@@ -211,20 +238,38 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
 }
 
 NodeIndex NodeGrid::nearest_by_scan(const Vec3f& p) const {
-  const std::uint32_t n = scan_all(p);
-  // Four running minima break the dependency chain (min is exact in any order).
-  float m[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
-  std::uint32_t i = 0;
-  for (; i + 4 <= n; i += 4) {
-    for (std::uint32_t k = 0; k < 4; ++k) m[k] = scratch_[i + k] < m[k] ? scratch_[i + k] : m[k];
+  // Per lane the smallest squared distance and the first slot that has it (strict <), in one
+  // pass; then the lowest slot among the lanes holding the overall minimum (min is exact in
+  // any order, so this is the scalar "first minimum").
+  const std::uint32_t n = padded(tree_->slot_count());
+  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z);
+  F4 best[2] = {splat4(INFINITY), splat4(INFINITY)};
+  I4 best_i[2] = {I4{-1, -1, -1, -1}, I4{-1, -1, -1, -1}};
+  I4 at[2] = {I4{0, 1, 2, 3}, I4{4, 5, 6, 7}};
+  const I4 step = I4{kStep, kStep, kStep, kStep};
+  for (std::uint32_t i = 0; i < n; i += kStep) {
+    for (std::uint32_t h = 0; h < 2; ++h) {
+      const std::uint32_t j = i + h * kLanes;
+      const F4 dx = load4(x_ + j) - px, dy = load4(y_ + j) - py, dz = load4(z_ + j) - pz;
+      const F4 d2 = dx * dx + dy * dy + dz * dz;
+      const I4 closer = d2 < best[h];
+      best[h] = select4(closer, d2, best[h]);
+      best_i[h] = (closer & at[h]) | (~closer & best_i[h]);
+      at[h] += step;
+    }
   }
-  for (; i < n; ++i) m[0] = scratch_[i] < m[0] ? scratch_[i] : m[0];
-  const float best_d2 = min2(min2(m[0], m[1]), min2(m[2], m[3]));
+  float best_d2 = INFINITY;
+  std::int32_t slot = -1;
+  for (std::uint32_t h = 0; h < 2; ++h) {
+    for (std::uint32_t k = 0; k < kLanes; ++k) {
+      if (best[h][k] < best_d2 || (best[h][k] == best_d2 && best_i[h][k] < slot)) {
+        best_d2 = best[h][k];
+        slot = best_i[h][k];
+      }
+    }
+  }
   if (!(best_d2 < INFINITY)) return kNoNode;
-  for (i = 0; i < n; ++i) {
-    if (scratch_[i] == best_d2) return static_cast<NodeIndex>(i);  // lowest index on ties
-  }
-  return kNoNode;
+  return static_cast<NodeIndex>(slot);
 }
 
 NodeIndex NodeGrid::nearest(const Vec3f& p) const {

@@ -59,8 +59,6 @@ class NodeGrid {
     const float dx = x_[i] - p.x, dy = y_[i] - p.y, dz = z_[i] - p.z;
     return dx * dx + dy * dy + dz * dz;
   }
-  // Squared distances from p to every slot into scratch_; returns the slot count.
-  std::uint32_t scan_all(const Vec3f& p) const;
   NodeIndex nearest_by_scan(const Vec3f& p) const;
 
   // Cost model for choosing between cells and a scan (measured on x86-64; only speed depends
@@ -73,12 +71,11 @@ class NodeGrid {
   };
   NodeTree* tree_ = nullptr;
   NodeIndex* heads_ = nullptr;
-  // Per node slot, positions as separate arrays so that scans vectorise; +inf for a slot not
-  // in the grid, so that scans need no liveness test.
+  // Per node slot (padded to whole vectors), positions as separate arrays so that scans
+  // vectorise; +inf for a slot not in the grid, so that scans need no liveness test.
   float* x_ = nullptr;
   float* y_ = nullptr;
   float* z_ = nullptr;
-  float* scratch_ = nullptr;  // per slot: squared distances of a scan
   NodeIndex* next_ = nullptr;
   NodeIndex* prev_ = nullptr;
   CellKey* cell_ = nullptr;
