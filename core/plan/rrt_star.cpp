@@ -201,30 +201,40 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
   std::uint32_t n = grid_.within(x, config_.connection_radius_m, nb_, nb_dist_,
                                  config_.max_neighbours, &truncated);
   if (truncated) ++stats_.neighbours_truncated;
+  // One pass: edge lengths, costs through each neighbour, states and the cheapest candidate
+  // (cost, ties by index: a strict order over distinct nodes, so the pass order is irrelevant).
+  auto cheaper = [this](std::uint32_t a, std::uint32_t b) {
+    return nb_cost_[a] < nb_cost_[b] || (nb_cost_[a] == nb_cost_[b] && nb_[a] < nb_[b]);
+  };
   bool has_nearest = false;
-  for (std::uint32_t k = 0; k < n; ++k) has_nearest = has_nearest || nb_[k] == nearest;
+  std::uint32_t first_pick = 0;
+  auto prepare = [&](std::uint32_t k) {
+    const bool is_nearest = nb_[k] == nearest;
+    has_nearest = has_nearest || is_nearest;
+    nb_dist_[k] = std::sqrt(nb_dist_[k]);  // the same bits as distance(neighbour, x)
+    nb_cost_[k] = tree_.node(nb_[k]).cost_m + nb_dist_[k];
+    nb_state_[k] = is_nearest ? kValid : kUnchecked;
+    if (k != 0 && cheaper(k, first_pick)) first_pick = k;
+  };
+  for (std::uint32_t k = 0; k < n; ++k) prepare(k);
   if (!has_nearest) {
     nb_[n] = nearest;
     nb_dist_[n] = squared_norm(from - x);
+    prepare(n);
     ++n;
-  }
-  for (std::uint32_t k = 0; k < n; ++k) {
-    nb_dist_[k] = std::sqrt(nb_dist_[k]);  // the same bits as distance(neighbour, x)
-    nb_cost_[k] = tree_.node(nb_[k]).cost_m + nb_dist_[k];
-    nb_state_[k] = nb_[k] == nearest ? kValid : kUnchecked;
   }
   // Choose parent: the cheapest neighbour with a free edge, checked lazily in order of cost
   // (ties by index). Usually the first candidate is free, so a few rounds of selection beat a
   // sort; after kSelectRounds the rest is sorted. The nearest is valid, so this terminates.
   constexpr std::uint32_t kSelectRounds = 8;
-  auto cheaper = [this](std::uint32_t a, std::uint32_t b) {
-    return nb_cost_[a] < nb_cost_[b] || (nb_cost_[a] == nb_cost_[b] && nb_[a] < nb_[b]);
-  };
   std::uint32_t parent_k = n;
   for (std::uint32_t round = 0; round < kSelectRounds && parent_k == n; ++round) {
-    std::uint32_t pick = n;
-    for (std::uint32_t k = 0; k < n; ++k) {
-      if (nb_state_[k] != kBlocked && (pick == n || cheaper(k, pick))) pick = k;
+    std::uint32_t pick = first_pick;
+    if (round != 0) {
+      pick = n;
+      for (std::uint32_t k = 0; k < n; ++k) {
+        if (nb_state_[k] != kBlocked && (pick == n || cheaper(k, pick))) pick = k;
+      }
     }
     if (nb_state_[pick] == kValid || edge_free(tree_.node(nb_[pick]).position, x)) {
       nb_state_[pick] = kValid;
