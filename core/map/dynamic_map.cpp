@@ -481,7 +481,7 @@ void DynamicMap::flush_scan() {
 }
 
 template <typename PointAt>
-Status DynamicMap::insert_scan_impl(const Eigen::Vector3f& origin, PointAt point_at,
+Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point_at,
                                     std::size_t count, float max_range_m) {
   if (voxels_ == nullptr) return Status::kNotInitialised;
   if (!(max_range_m > 0.0f)) return Status::kInvalidArgument;
@@ -543,7 +543,7 @@ Status DynamicMap::insert_scan_impl(const Eigen::Vector3f& origin, PointAt point
 Status DynamicMap::insert_scan(const Eigen::Vector3f& origin, const Eigen::Vector3f* points,
                                std::size_t count, float max_range_m) {
   if (points == nullptr && count != 0) return Status::kInvalidArgument;
-  return insert_scan_impl(
+  return integrate_points(
       origin, [points](std::size_t i) { return points[i]; }, count, max_range_m);
 }
 
@@ -553,7 +553,7 @@ Status DynamicMap::insert_scan(const float origin_xyz[3], const float* points_xy
     return Status::kInvalidArgument;
   }
   const Eigen::Vector3f origin(origin_xyz[0], origin_xyz[1], origin_xyz[2]);
-  return insert_scan_impl(
+  return integrate_points(
       origin,
       [points_xyz](std::size_t i) {
         return Eigen::Vector3f(points_xyz[3 * i], points_xyz[3 * i + 1], points_xyz[3 * i + 2]);

@@ -204,8 +204,10 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t find_slot(std::uint64_t packed) const;
   std::uint32_t find_or_allocate_slot(std::uint64_t packed);
   ScanBlock* scan_block_at(std::int32_t bx, std::int32_t by, std::int32_t bz);
+  // Not named *insert_scan*: callgrind's --toggle-collect='*insert_scan*' would switch
+  // collection off inside it if it were ever out of line.
   template <typename PointAt>
-  Status insert_scan_impl(const Eigen::Vector3f& origin, PointAt point_at, std::size_t count,
+  Status integrate_points(const Eigen::Vector3f& origin, PointAt point_at, std::size_t count,
                           float max_range_m);
   void trace_ray(const double a[3], const double b[3], const std::int32_t ka[3],
                  const std::int32_t kb[3], bool hit_end);
