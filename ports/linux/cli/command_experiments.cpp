@@ -121,6 +121,138 @@ int run(CommandContext& context) {
   std::map<std::string, RunNumbers> results;
   Progress progress("experiments", runs.size(), "runs");
   std::size_t done = 0;
+
+  // The report: pictures side by side, metrics, and the targets of issue 6. Rewritten after
+  // every run, so that an interrupted campaign still leaves a report of what ran.
+  auto write_report = [&]() {
+    std::ofstream f(out + "/report.md");
+    f << "# Exploration experiments (thesis §4.2)\n\n";
+    f << "Reproduce: `revisit experiments --sessions " << flags.get_int("sessions") << " --envs "
+      << flags.get_string("envs") << " --seed " << flags.get_int("seed") << " --out " << out
+      << "`. Each run's own report, metrics.json and per-session CSV are in its folder.\n\n";
+    bool all_safe = true;
+    for (const std::string& env : envs) {
+      f << "## " << env << "\n\n";
+      f << "| no objects | static objects, gain off | dynamic objects, gain off | dynamic objects, "
+           "gain on |\n|---|---|---|---|\n|";
+      const std::string ids[4] = {env + "-none", env + "-static-off", env + "-dynamic-off",
+                                  env + "-dynamic-on"};
+      for (const std::string& id : ids) f << " ![" << id << "](" << id << "/visitation.png) |";
+      f << "\n\n| metric | no objects | static, off | dynamic, off | dynamic, on |\n"
+           "|---|---|---|---|---|\n";
+      auto row = [&](const std::string& name, auto value) {
+        f << "| " << name << " |";
+        for (const std::string& id : ids) {
+          f << " " << (results.count(id) ? value(results.at(id)) : std::string("not run")) << " |";
+        }
+        f << "\n";
+      };
+      row("collisions", [](const RunNumbers& n) { return std::to_string(n.collisions); });
+      row("return home", [](const RunNumbers& n) { return pct(n.return_home); });
+      std::vector<std::string> region_names;
+      std::string dyn_region;
+      for (const std::string& id : ids) {
+        if (!results.count(id)) continue;
+        if (region_names.empty()) {
+          for (const auto& [name, rate] : results.at(id).regions) region_names.push_back(name);
+        }
+        if (!results.at(id).dynamic_region.empty()) dyn_region = results.at(id).dynamic_region;
+      }
+      for (const std::string& g : region_names) {
+        row("region " + g + (g == dyn_region ? " (dynamic objects)" : ""),
+            [&](const RunNumbers& n) { return fixed(n.regions.count(g) ? n.regions.at(g) : NAN); });
+      }
+      row("detection latency, median sessions (changes)", [](const RunNumbers& n) {
+        return n.latency_count
+                   ? fixed(n.latency_median, 1) + " (" + std::to_string(n.latency_count) + ")"
+                   : std::string("-");
+      });
+      row("staleness mean", [](const RunNumbers& n) { return fixed(n.staleness, 4); });
+      row("Brier p_fo / p_of",
+          [](const RunNumbers& n) { return fixed(n.brier_fo, 3) + " / " + fixed(n.brier_of, 3); });
+      row("replan ms median / p99 / max", [](const RunNumbers& n) {
+        return fixed(n.replan_median) + " / " + fixed(n.replan_p99) + " / " + fixed(n.replan_max);
+      });
+      f << "\n";
+      for (const std::string& id : ids) {
+        if (!results.count(id)) continue;
+        all_safe = all_safe && results.at(id).collisions == 0 && results.at(id).return_home == 1.0;
+      }
+    }
+
+    // Targets.
+    f << "## Targets (issue 6)\n\n| target | measured | met |\n|---|---|---|\n";
+    auto target = [&](const std::string& what, const std::string& measured, bool met) {
+      f << "| " << what << " | " << measured << " | " << (met ? "yes" : "**no**") << " |\n";
+    };
+    {
+      unsigned collisions = 0;
+      double worst_home = 1.0;
+      for (const auto& [id, n] : results) {
+        collisions += n.collisions;
+        worst_home = std::min(worst_home, n.return_home);
+      }
+      target("0 collisions, 100% return home in every run",
+             std::to_string(collisions) + " collisions, worst return home " + pct(worst_home),
+             all_safe);
+    }
+    if (results.count("empty-room-none")) {
+      const RunNumbers& n = results["empty-room-none"];
+      double mean = 0;
+      for (const auto& [g, r] : n.regions) mean += r;
+      mean /= std::max<std::size_t>(1, n.regions.size());
+      bool met = mean > 0;
+      std::string m;
+      for (const auto& [g, r] : n.regions) {
+        met = met && std::fabs(r - mean) <= 0.25 * mean;
+        m += g + " " + fixed(r) + " ";
+      }
+      target("empty room, no objects: every region within ±25% of the mean",
+             m + "(mean " + fixed(mean) + ")", met);
+    }
+    if (results.count("four-rooms-none")) {
+      const RunNumbers& n = results["four-rooms-none"];
+      bool met = true;
+      std::string m;
+      for (const auto& [g, r] : n.regions) {
+        if (g == "centre") continue;
+        met = met && r >= 0.20 && r <= 0.30;
+        m += g + " " + fixed(r) + " ";
+      }
+      target("four rooms, no objects: each room visited in 20–30% of sessions", m, met);
+    }
+    for (const std::string& env : envs) {
+      if (!results.count(env + "-dynamic-off") || !results.count(env + "-dynamic-on")) continue;
+      const RunNumbers& off = results.at(env + "-dynamic-off");
+      const RunNumbers& on = results.at(env + "-dynamic-on");
+      const std::string g = off.dynamic_region;
+      if (g.empty()) continue;
+      const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
+      const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;
+      target(env + ": dynamic region (" + g + ") visitation ≥ 1.5× with the gain on",
+             fixed(r_on) + " on vs " + fixed(r_off) + " off (" +
+                 (r_off > 0 ? fixed(r_on / r_off) + "×" : std::string("off = 0")) + ")",
+             r_off > 0 ? r_on >= 1.5 * r_off : r_on > 0);
+      bool others = true;
+      std::string m;
+      for (const auto& [name, rate] : off.regions) {
+        if (name == g) continue;
+        const double r2 = on.regions.count(name) ? on.regions.at(name) : 0.0;
+        others = others && r2 >= 0.5 * rate;
+        m += name + " " + fixed(r2) + "/" + fixed(rate) + " ";
+      }
+      target(env + ": no other region below 50% of its gain-off rate (on/off)", m, others);
+      const bool have = off.latency_count && on.latency_count;
+      target(env + ": median detection latency on ≤ 0.6× off",
+             have
+                 ? fixed(on.latency_median, 1) + " vs " + fixed(off.latency_median, 1) + " sessions"
+                 : std::string("no changes measured"),
+             have && on.latency_median <= 0.6 * off.latency_median);
+    }
+    f << "\nThe replan-time target (≤ 20 ms median at the thesis configuration) is measured by "
+         "`revisit-bench-explore`; the replan times above include growing the tree on the live "
+         "map of each run.\n";
+  };
   for (const Run& run : runs) {
     const std::string dir = out + "/" + run.id;
     ::mkdir(dir.c_str(), 0755);
@@ -158,127 +290,11 @@ int run(CommandContext& context) {
     if (!warnings.empty()) std::fprintf(stderr, "\nrevisit experiments: %s", warnings.c_str());
     results[run.id] = numbers_of(result);
     results[run.id].ok = ok;
+    write_report();
     progress.update(++done);
   }
   progress.finish();
-
-  // The report: pictures side by side, metrics, and the targets of issue 6.
-  std::ofstream f(out + "/report.md");
-  f << "# Exploration experiments (thesis §4.2)\n\n";
-  f << "Reproduce: `revisit experiments --sessions " << flags.get_int("sessions") << " --envs "
-    << flags.get_string("envs") << " --seed " << flags.get_int("seed") << " --out " << out
-    << "`. Each run's own report, metrics.json and per-session CSV are in its folder.\n\n";
-  bool all_safe = true;
-  for (const std::string& env : envs) {
-    f << "## " << env << "\n\n";
-    f << "| no objects | static objects, gain off | dynamic objects, gain off | dynamic objects, "
-         "gain on |\n|---|---|---|---|\n|";
-    const std::string ids[4] = {env + "-none", env + "-static-off", env + "-dynamic-off",
-                                env + "-dynamic-on"};
-    for (const std::string& id : ids) f << " ![" << id << "](" << id << "/visitation.png) |";
-    f << "\n\n| metric | no objects | static, off | dynamic, off | dynamic, on |\n"
-         "|---|---|---|---|---|\n";
-    auto row = [&](const std::string& name, auto value) {
-      f << "| " << name << " |";
-      for (const std::string& id : ids) f << " " << value(results[id]) << " |";
-      f << "\n";
-    };
-    row("collisions", [](const RunNumbers& n) { return std::to_string(n.collisions); });
-    row("return home", [](const RunNumbers& n) { return pct(n.return_home); });
-    std::vector<std::string> region_names;
-    for (const auto& [name, rate] : results[ids[0]].regions) region_names.push_back(name);
-    const std::string dyn_region = results[ids[2]].dynamic_region;
-    for (const std::string& g : region_names) {
-      row("region " + g + (g == dyn_region ? " (dynamic objects)" : ""),
-          [&](const RunNumbers& n) { return fixed(n.regions.count(g) ? n.regions.at(g) : NAN); });
-    }
-    row("detection latency, median sessions (changes)", [](const RunNumbers& n) {
-      return n.latency_count
-                 ? fixed(n.latency_median, 1) + " (" + std::to_string(n.latency_count) + ")"
-                 : std::string("-");
-    });
-    row("staleness mean", [](const RunNumbers& n) { return fixed(n.staleness, 4); });
-    row("Brier p_fo / p_of",
-        [](const RunNumbers& n) { return fixed(n.brier_fo, 3) + " / " + fixed(n.brier_of, 3); });
-    row("replan ms median / p99 / max", [](const RunNumbers& n) {
-      return fixed(n.replan_median) + " / " + fixed(n.replan_p99) + " / " + fixed(n.replan_max);
-    });
-    f << "\n";
-    for (const std::string& id : ids) {
-      all_safe = all_safe && results[id].collisions == 0 && results[id].return_home == 1.0;
-    }
-  }
-
-  // Targets.
-  f << "## Targets (issue 6)\n\n| target | measured | met |\n|---|---|---|\n";
-  auto target = [&](const std::string& what, const std::string& measured, bool met) {
-    f << "| " << what << " | " << measured << " | " << (met ? "yes" : "**no**") << " |\n";
-  };
-  {
-    unsigned collisions = 0;
-    double worst_home = 1.0;
-    for (const auto& [id, n] : results) {
-      collisions += n.collisions;
-      worst_home = std::min(worst_home, n.return_home);
-    }
-    target("0 collisions, 100% return home in every run",
-           std::to_string(collisions) + " collisions, worst return home " + pct(worst_home),
-           all_safe);
-  }
-  if (results.count("empty-room-none")) {
-    const RunNumbers& n = results["empty-room-none"];
-    double mean = 0;
-    for (const auto& [g, r] : n.regions) mean += r;
-    mean /= std::max<std::size_t>(1, n.regions.size());
-    bool met = mean > 0;
-    std::string m;
-    for (const auto& [g, r] : n.regions) {
-      met = met && std::fabs(r - mean) <= 0.25 * mean;
-      m += g + " " + fixed(r) + " ";
-    }
-    target("empty room, no objects: every region within ±25% of the mean",
-           m + "(mean " + fixed(mean) + ")", met);
-  }
-  if (results.count("four-rooms-none")) {
-    const RunNumbers& n = results["four-rooms-none"];
-    bool met = true;
-    std::string m;
-    for (const auto& [g, r] : n.regions) {
-      if (g == "centre") continue;
-      met = met && r >= 0.20 && r <= 0.30;
-      m += g + " " + fixed(r) + " ";
-    }
-    target("four rooms, no objects: each room visited in 20–30% of sessions", m, met);
-  }
-  for (const std::string& env : envs) {
-    const RunNumbers& off = results[env + "-dynamic-off"];
-    const RunNumbers& on = results[env + "-dynamic-on"];
-    const std::string g = off.dynamic_region;
-    if (g.empty()) continue;
-    const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
-    const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;
-    target(env + ": dynamic region (" + g + ") visitation ≥ 1.5× with the gain on",
-           fixed(r_on) + " on vs " + fixed(r_off) + " off (" +
-               (r_off > 0 ? fixed(r_on / r_off) + "×" : std::string("off = 0")) + ")",
-           r_off > 0 ? r_on >= 1.5 * r_off : r_on > 0);
-    bool others = true;
-    std::string m;
-    for (const auto& [name, rate] : off.regions) {
-      if (name == g) continue;
-      const double r2 = on.regions.count(name) ? on.regions.at(name) : 0.0;
-      others = others && r2 >= 0.5 * rate;
-      m += name + " " + fixed(r2) + "/" + fixed(rate) + " ";
-    }
-    target(env + ": no other region below 50% of its gain-off rate (on/off)", m, others);
-    const bool have = off.latency_count && on.latency_count;
-    target(env + ": median detection latency on ≤ 0.6× off",
-           have ? fixed(on.latency_median, 1) + " vs " + fixed(off.latency_median, 1) + " sessions"
-                : std::string("no changes measured"),
-           have && on.latency_median <= 0.6 * off.latency_median);
-  }
-  f << "\nThe replan-time target (≤ 20 ms median at the thesis configuration) is measured by "
-       "`revisit-bench-explore`; the replan times above include growing the tree on the live "
-       "map of each run.\n";
+  write_report();
   context.outputs.wrote(out + "/report.md", "every heat map and metric side by side, targets");
   return kExitOk;
 }

@@ -15,7 +15,7 @@ void declare(FlagSet& flags) {
   flags.add_string("world", "four-rooms-dynamic",
                    "built-in world (empty-room, four-rooms, apartment, each also -dynamic) or a "
                    "world file");
-  flags.add_int("sessions", 30, "number of sessions", 1, 100000);
+  flags.add_int("sessions", 24, "number of sessions", 1, 100000);
   flags.add_enum("dynamic-gain", "on", {"on", "off"},
                  "the dynamic term of the information gain (thesis: off/on runs)");
   flags.add_enum("objects", "dynamic", {"dynamic", "static"},

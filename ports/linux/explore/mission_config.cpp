@@ -1,6 +1,7 @@
 #include "ports/linux/explore/mission_config.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -9,7 +10,14 @@
 namespace revisit::explore_port {
 namespace {
 constexpr float kDeg = 3.14159265358979f / 180.0f;
+
+// Shortest text of a float parameter ("0.1", not the double 0.100000001490116).
+std::string float_text(float v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.7g", double(v));
+  return buf;
 }
+}  // namespace
 
 MissionConfig default_mission_config() {
   MissionConfig c;
@@ -278,13 +286,13 @@ std::string describe_config(MissionConfig& c) {
   for (const ConfigParam& p : config_params(c)) {
     out << p.name << " = ";
     if (p.name == "gain.hfov_deg") {
-      out << cli::format_double(double(c.explorer.gain.hfov_rad * kRadToDeg));
+      out << float_text(c.explorer.gain.hfov_rad * kRadToDeg);
     } else if (p.name == "gain.vfov_deg") {
-      out << cli::format_double(double(c.explorer.gain.vfov_rad * kRadToDeg));
+      out << float_text(c.explorer.gain.vfov_rad * kRadToDeg);
     } else if (p.type == T::kBool) {
       out << (*static_cast<bool*>(p.field) ? "true" : "false");
     } else if (p.type == T::kFloat) {
-      out << cli::format_double(double(*static_cast<float*>(p.field)));
+      out << float_text(*static_cast<float*>(p.field));
     } else if (p.type == T::kDouble) {
       out << cli::format_double(*static_cast<double*>(p.field));
     } else {
