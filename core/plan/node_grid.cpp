@@ -219,8 +219,12 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
       if (gxy > r2) continue;
       std::int32_t z0, z1;
       span(p.z, std::sqrt(r2 - gxy), lo.z, hi.z, &z0, &z1);
+      // Dense mode: the cells of one (x, y) column are consecutive buckets (lo and hi were
+      // clamped to the extent above).
+      const std::int32_t column = ((x - lo_.x) * dims_.y + (y - lo_.y)) * dims_.z - lo_.z;
       for (std::int32_t z = z0; z <= z1 && !more; ++z) {
-        for (NodeIndex i = heads_[bucket_of(x, y, z)]; i != kNoNode; i = next_[i]) {
+        const std::int32_t b = dense_ ? column + z : bucket_of(x, y, z);
+        for (NodeIndex i = heads_[b]; i != kNoNode; i = next_[i]) {
           const float d2 = d2_of(i, p);
           if (d2 > r2 || !in_cell(i, x, y, z)) continue;
           if (count == capacity) {
