@@ -25,6 +25,10 @@ constexpr std::uint32_t kNone = BlockIndex::kNone;
 constexpr std::uint32_t kMaxSession = 0xFFFFu;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
 constexpr std::uint32_t kMaxCacheBits = 8;
+// Voxel sizes the ray arithmetic is exact enough for: below 0.1 mm float ray lengths in voxels
+// lose their integer part, above 1 km a voxel key range of 2^21 means nothing for a robot.
+constexpr float kMinResolutionM = 1e-4f;
+constexpr float kMaxResolutionM = 1e3f;
 constexpr std::size_t kAlign = 64;
 // Per pool slot: voxels, packed key, scan entry, session flag, session list entry.
 constexpr std::size_t kBytesPerBlock =
@@ -43,9 +47,9 @@ Layout layout_of(const MapConfig& c) {
   Layout l;
   FixedLogOdds f;
   const double res = static_cast<double>(c.resolution_m);
-  if (!(c.resolution_m > 0.0f) || !std::isfinite(c.resolution_m) || !std::isfinite(1.0 / res) ||
-      to_fixed_log_odds(c.params, f) != Status::kOk || c.block_capacity == 0 ||
-      c.block_capacity > kMaxBlockCapacity || c.max_probe == 0 ||
+  if (!(c.resolution_m >= kMinResolutionM && c.resolution_m <= kMaxResolutionM) ||
+      !std::isfinite(1.0 / res) || to_fixed_log_odds(c.params, f) != Status::kOk ||
+      c.block_capacity == 0 || c.block_capacity > kMaxBlockCapacity || c.max_probe == 0 ||
       c.block_cache_bits > kMaxCacheBits) {
     return l;
   }
@@ -518,9 +522,22 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     Eigen::Vector3f end = p;
     bool hit = true;
     if (!(dist <= max_range_m)) {
-      end = Eigen::Vector3f(origin.x() + (dx / dist) * max_range_m,
-                            origin.y() + (dy / dist) * max_range_m,
-                            origin.z() + (dz / dist) * max_range_m);
+      if (std::isfinite(dist)) {
+        end = Eigen::Vector3f(origin.x() + (dx / dist) * max_range_m,
+                              origin.y() + (dy / dist) * max_range_m,
+                              origin.z() + (dz / dist) * max_range_m);
+      } else {
+        // The float length overflowed (a point ~1e19 m away): cut along the ray in double, or
+        // the direction would be lost and the ray would end in its start voxel.
+        const double ddx = static_cast<double>(p.x()) - static_cast<double>(origin.x());
+        const double ddy = static_cast<double>(p.y()) - static_cast<double>(origin.y());
+        const double ddz = static_cast<double>(p.z()) - static_cast<double>(origin.z());
+        const double scale =
+            static_cast<double>(max_range_m) / std::sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
+        end = Eigen::Vector3f(static_cast<float>(static_cast<double>(origin.x()) + ddx * scale),
+                              static_cast<float>(static_cast<double>(origin.y()) + ddy * scale),
+                              static_cast<float>(static_cast<double>(origin.z()) + ddz * scale));
+      }
       hit = false;
     }
     const double b[3] = {static_cast<double>(end.x()) * inv_res_,

@@ -25,7 +25,7 @@ constexpr VoxelKey block_origin(const VoxelKey& b) { return {b.x * 8, b.y * 8, b
 
 // Capacities and model of one map; fixed for the map's lifetime.
 struct MapConfig {
-  float resolution_m = 0.1f;
+  float resolution_m = 0.1f;  // voxel edge, 1e-4 .. 1e3 m
   OccupancyParams params = OccupancyParams::default_preset();
   std::uint32_t block_capacity = 4096;  // blocks of 512 voxels (4 KiB each) in the pool
   // Slots of the block index (open addressing); rounded up to a power of two.

@@ -20,9 +20,10 @@ namespace revisit::map {
 //                                    (valid while that session is open)
 //                 bits 30-31 zero    reserved
 //
-// Counters saturate at kCounterMax: when an increment would reach it, all four are halved first
-// (ratios kept, older evidence weighs less). The per-scan "touched" marks are not in the voxel
-// (they live in per-block bit masks of the scan scratch, so they can never wrap).
+// Counters saturate at kCounterMax: when an increment makes one reach it, all four (the new
+// evidence included) are halved, so 126 + 1 gives 63 (ratios kept, older evidence weighs less).
+// The per-scan "touched" marks are not in the voxel (they live in per-block bit masks of the
+// scan scratch, so they can never wrap).
 struct Voxel {
   std::int16_t log_odds;
   std::uint16_t last_session;

@@ -183,11 +183,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     return 0;
   }
   const float res = config.resolution_m;
-  // Known and reported: init() accepts any resolution with a finite inverse (down to ~1e-38 m).
-  // Below ~1e-19 m the float distance of a ray underflows, a point far beyond max range counts
-  // as within it, and one ray traces up to 2^21 voxels, beyond the documented work bound. Such
-  // maps are only initialised here, not driven.
-  if (!(res >= 1e-6f && res <= 1e6f)) return 0;
+  // init() refuses voxel sizes outside 1e-4 .. 1e3 m, where float ray lengths stop being exact
+  // enough for the work bound.
+  if (!(res >= 1e-4f && res <= 1e3f)) fail("init accepted an unsupported resolution");
   test::ReferenceMap ref(res, m.fixed_log_odds());
   bool ref_valid = true;
   Expected e;

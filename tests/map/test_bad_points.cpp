@@ -38,6 +38,24 @@ TEST(BadPoints, PointsBeyondTheExtentAreCounted) {
   EXPECT_EQ(om.map.state({(1 << 20) - 1, 0, 0}), VoxelState::kOccupied);
 }
 
+TEST(BadPoints, APointTooFarForFloatLengthsIsCutAtMaxRangeAlongItsRay) {
+  test::OwnedMap om(test::small_config());
+  const Eigen::Vector3f o(0.05f, 0.05f, 0.05f);
+  const Eigen::Vector3f far(3e19f, 0.05f, 0.05f);  // |far - o|^2 overflows float
+  EXPECT_EQ(om.map.insert_scan(o, &far, 1, 1.0f), Status::kOk);
+  EXPECT_EQ(om.map.state_at(Eigen::Vector3f(0.55f, 0.05f, 0.05f)), VoxelState::kFree);
+  EXPECT_EQ(om.map.state_at(Eigen::Vector3f(0.95f, 0.05f, 0.05f)), VoxelState::kFree);
+  EXPECT_EQ(om.map.state_at(Eigen::Vector3f(1.15f, 0.05f, 0.05f)), VoxelState::kUnknown);
+}
+
+TEST(BadPoints, ResolutionsOutsideTheSupportedRangeAreRefused) {
+  for (const float res : {0.0f, -0.1f, 1e-5f, 2e3f, kNan, kInf}) {
+    MapConfig c = test::small_config();
+    c.resolution_m = res;
+    EXPECT_EQ(DynamicMap::required_bytes(c), 0u) << res;
+  }
+}
+
 TEST(BadPoints, ZeroLengthRaysAreCounted) {
   test::OwnedMap om(test::small_config());
   const Eigen::Vector3f o(0.33f, -0.21f, 1.7f);
