@@ -226,16 +226,13 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
         const std::int32_t b = dense_ ? column + z : bucket_of(x, y, z);
         for (NodeIndex i = heads_[b]; i != kNoNode; i = next_[i]) {
           const float d2 = d2_of(i, p);
-          const bool hit = !(d2 > r2) && in_cell(i, x, y, z);
+          if (d2 > r2 || !in_cell(i, x, y, z)) continue;
           if (count == capacity) {
-            more = hit;
-            if (more) break;
-            continue;
+            more = true;
+            break;
           }
-          // Written always, kept if in range: no branch on the (unpredictable) distance test.
           if (out_d2 != nullptr) out_d2[count] = d2;
-          out[count] = i;
-          count += hit ? 1u : 0u;
+          out[count++] = i;
         }
       }
     }
