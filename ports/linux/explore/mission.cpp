@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <memory>
 
 #include "core/explore/explorer.hpp"
@@ -17,13 +18,15 @@
 namespace revisit::explore_port {
 namespace {
 
-// Wall-clock microseconds, for replan timing.
-class SteadyClock final : public hal::Clock {
+// CPU time of this thread in microseconds, for replan timing: what one core spends on a replan,
+// however busy the machine is with other work.
+class ThreadCpuClock final : public hal::Clock {
  public:
   std::uint64_t now_us() const override {
-    return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::microseconds>(
-                                          std::chrono::steady_clock::now().time_since_epoch())
-                                          .count());
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<std::uint64_t>(ts.tv_sec) * 1000000u +
+           static_cast<std::uint64_t>(ts.tv_nsec) / 1000u;
   }
 };
 
@@ -97,7 +100,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
   if (world.present.size() != world.boxes.size()) world.reset_presence();
   sim::KinematicDrone drone(world, cfg.drone, cfg.session.home, &clock);
   sim::DepthCamera camera(world, cfg.camera, &drone, &clock);
-  SteadyClock cpu;
+  ThreadCpuClock cpu;
   explore::SessionController::Hal hal;
   hal.sensor = &camera;
   hal.pose = &drone;

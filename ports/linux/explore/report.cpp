@@ -215,8 +215,8 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
     f << "| staleness (share of known voxels wrong at session start, mean) | "
       << num(r.staleness_mean) << " |\n";
     f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
-    f << "| replan time (ms) | median " << num(p.median) << ", p99 " << num(p.p99) << ", max "
-      << num(p.max) << " over " << p.count << " replans |\n";
+    f << "| replan time (ms, thread CPU time) | median " << num(p.median) << ", p99 " << num(p.p99)
+      << ", max " << num(p.max) << " over " << p.count << " replans |\n";
     f << "| wall time | " << num(r.wall_time_s) << " s |\n\n";
     f << "## Regions (share of sessions in which at least half of the region was observed)\n\n";
     f << "| region | visitation rate |\n|---|---|\n";
