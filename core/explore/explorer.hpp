@@ -43,7 +43,7 @@ struct ExplorerStats {
   std::uint64_t replans = 0;
   std::uint64_t no_gain = 0;      // replans whose best score was not positive
   std::uint64_t rerooted = 0;     // replans that kept the previous best branch
-  std::uint64_t fresh_trees = 0;  // replans from a new single-node tree
+  std::uint64_t fresh_trees = 0;  // replans from a fresh single-node tree
   std::uint64_t gains_evaluated = 0;
   std::uint64_t blacklisted = 0;
   std::uint64_t blacklist_full = 0;  // blacklist() refused: capacity reached

@@ -275,7 +275,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   const std::int32_t side = static_cast<std::int32_t>(near_side_);
   const std::int32_t stride[3] = {1, side, side * side};
   std::int32_t near_step[3];   // change of the near-field index per step along each axis
-  std::int32_t block_wrap[3];  // local coordinate that means "entered a new block"
+  std::int32_t block_wrap[3];  // local coordinate that means "entered the next block"
   for (int a = 0; a < 3; ++a) {
     if (d[a] > 1.0e-9f) {
       step[a] = 1;

@@ -268,7 +268,7 @@ void SessionController::replan(const hal::Pose& pose, std::uint64_t now_us, Rng&
     return;
   }
   if (s == Status::kNotFound && r.nodes <= 1 && !spun_ && config_.spin_steps > 0) {
-    // Nothing to grow into: look around once, then try again.
+    // Nothing to grow into: look around once, then retry.
     spun_ = true;
     ++stats_.spins;
     spin_index_ = 0;
@@ -345,7 +345,7 @@ void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, R
     state_ = SessionState::kReturning;
     return;
   }
-  if (home_attempts_ < config_.home_search_attempts) return;  // try again next cycle
+  if (home_attempts_ < config_.home_search_attempts) return;  // retry next cycle
   // Fall back on the flown trail, backwards (every leg of it was flown, so it is free).
   log(hal::LogLevel::kWarn, "no path home found: flying the trail back");
   push_trail(p);

@@ -238,7 +238,7 @@ inline std::uint64_t rotl(std::uint64_t v, unsigned r) {
 }
 
 // Keeps the compiler from folding a loop rotate into the rare path's fix-up, which would make it
-// keep both the old and the new mask live (an extra move on every step). Emits no code.
+// keep both the old and the next mask live (an extra move on every step). Emits no code.
 inline void opaque(std::uint64_t& v) { asm("" : "+r"(v)); }
 
 // Steps of one axis until its next event: a block crossing (crosses) or its last step.

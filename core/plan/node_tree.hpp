@@ -41,7 +41,7 @@ class NodeTree {
   void clear();
   // Clears the tree and makes a single root. kNotInitialised before init().
   Status reset(const Vec3f& root_position, float yaw_rad);
-  // A new leaf under `parent`; kNoNode when the arena is full or parent is not a live node.
+  // A fresh leaf under `parent`; kNoNode when the arena is full or parent is not a live node.
   NodeIndex add_leaf(NodeIndex parent, const Vec3f& position);
   // Frees a live, childless, non-root node. kInvalidArgument otherwise (tree unchanged).
   Status remove_leaf(NodeIndex node);

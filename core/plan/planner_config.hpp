@@ -18,7 +18,7 @@ struct PlannerConfig {
   float sampling_radius_m = 5.0f;                   // kSphere
   std::uint32_t sphere_sample_attempts = 16;        // rejection tries, then the box sample
 
-  float extension_range_m = 1.5f;     // steer: a new node is at most this far from its nearest
+  float extension_range_m = 1.5f;     // steer: an added node is at most this far from its nearest
   float connection_radius_m = 1.5f;   // fixed radius for choose-parent and rewiring
   std::uint32_t max_neighbours = 64;  // cap on neighbours examined per iteration (bounded work)
   std::uint32_t grid_buckets = 4096;  // neighbour-grid hash buckets, a power of two
@@ -31,7 +31,7 @@ struct PlannerConfig {
 struct PlannerStats {
   std::uint64_t iterations = 0;
   std::uint64_t nodes_added = 0;
-  std::uint64_t steer_blocked = 0;      // nearest -> new edge in collision
+  std::uint64_t steer_blocked = 0;      // nearest -> steered edge in collision
   std::uint64_t samples_too_close = 0;  // sample within min_step_m of the tree
   std::uint64_t edges_checked = 0;      // calls to the EdgeChecker
   std::uint64_t rewires = 0;

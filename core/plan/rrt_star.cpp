@@ -276,7 +276,7 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
   ++stats_.nodes_added;
   if (added != nullptr) *added = id;
 
-  // Rewire: neighbours whose path gets shorter through the new node.
+  // Rewire: neighbours whose path gets shorter through the added node.
   const float cost_new = tree_.node(id).cost_m;
   for (std::uint32_t k = 0; k < n; ++k) {
     if (k == parent_k || nb_state_[k] == kGone || nb_state_[k] == kBlocked) continue;
@@ -287,7 +287,7 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
       nb_state_[k] = edge_free(x, tree_.node(j).position) ? kValid : kBlocked;
       if (nb_state_[k] != kValid) continue;
     }
-    // j cannot be an ancestor of the new node: an ancestor's cost is <= cost_new (float
+    // j cannot be an ancestor of the added node: an ancestor's cost is <= cost_new (float
     // addition of non-negative lengths is monotone), so it never passes the test above.
     tree_.reparent_acyclic(j, id);
     ++stats_.rewires;

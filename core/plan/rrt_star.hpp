@@ -16,7 +16,7 @@ namespace revisit::plan {
 // uniform neighbour grid (NodeGrid). One iteration: sample (caller's Rng), steer from the
 // nearest node by at most the extension range, check nearest -> new, choose the cheapest
 // collision-free parent among the neighbours within the radius (lazily, in order of cost),
-// insert, then rewire neighbours through the new node and propagate cost changes down their
+// insert, then rewire neighbours through the added node and propagate cost changes down their
 // subtrees. On a full arena a random leaf that is neither the root, the chosen parent nor the
 // protected node is pruned first (RRT*-FN), so the protected branch always survives.
 // Work per iteration is bounded by max_neighbours edge checks plus O(capacity) tree and grid
@@ -34,7 +34,7 @@ class RrtStar {
   // Swaps the collision checker (e.g. after the map changed); null is refused.
   Status set_checker(EdgeChecker* checker);
 
-  // One RRT* iteration sampling around the root. *added (if given) receives the new node or
+  // One RRT* iteration sampling around the root. *added (if given) receives the added node or
   // kNoNode. kOk also when the sample was rejected; kCapacity when the arena is full and no leaf
   // can be pruned.
   Status iterate(Rng& rng, NodeIndex* added = nullptr);
@@ -101,7 +101,7 @@ class RrtStar {
   // Per-iteration scratch, max_neighbours + 1 entries each.
   NodeIndex* nb_ = nullptr;
   float* nb_cost_ = nullptr;  // cost through the neighbour
-  float* nb_dist_ = nullptr;  // neighbour <-> new node
+  float* nb_dist_ = nullptr;  // neighbour <-> added node
   std::uint8_t* nb_state_ = nullptr;
   std::uint16_t* order_ = nullptr;
   NodeIndex protected_ = kNoNode;
