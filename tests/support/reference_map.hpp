@@ -48,10 +48,14 @@ class ReferenceMap {
       if (dx == 0.0f && dy == 0.0f && dz == 0.0f) continue;
       const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
       const bool within = dist <= max_range;
-      const Eigen::Vector3f end =
-          within ? p
-                 : Eigen::Vector3f(o.x() + (dx / dist) * max_range, o.y() + (dy / dist) * max_range,
-                                   o.z() + (dz / dist) * max_range);
+      Eigen::Vector3f end = p;
+      if (!within && std::isfinite(dist)) {
+        end = Eigen::Vector3f(o.x() + (dx / dist) * max_range, o.y() + (dy / dist) * max_range,
+                              o.z() + (dz / dist) * max_range);
+      } else if (!within) {  // the float length overflowed: cut along the ray in double
+        const Eigen::Vector3d d = p.cast<double>() - o.cast<double>();
+        end = (o.cast<double>() + d * (static_cast<double>(max_range) / d.norm())).cast<float>();
+      }
       const double b[3] = {end.x() * inv_res_, end.y() * inv_res_, end.z() * inv_res_};
       if (!in_extent(b)) continue;
       map::VoxelRay ray(a, b);
