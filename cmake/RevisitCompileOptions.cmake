@@ -19,9 +19,3 @@ target_link_libraries(revisit_core_flags INTERFACE revisit_strict_flags)
 add_library(revisit_tool_flags INTERFACE)
 target_compile_options(revisit_tool_flags INTERFACE -Wall -Wextra -Werror)
 
-# clang (the fuzz preset) also reports float -> double conversions in plain assignments, which
-# GCC's -Wdouble-promotion accepts; the GCC presets (host, aarch64, cortex-m7) keep the rule an
-# error, clang shows it as a warning so that fuzzing is not blocked by a GCC-clean file.
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  target_compile_options(revisit_strict_flags INTERFACE -Wno-error=double-promotion)
-endif()
