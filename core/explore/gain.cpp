@@ -330,21 +330,54 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   std::uint32_t n = 0;
   float t = 0.0f;
   bool hit = false;
+  // Free or unknown step: its dynamic term waits until the ray has gone `inflation` more steps
+  // without meeting an occupied voxel.
+  auto defer_dynamic = [&](float dynamic, std::uint32_t idx) {
+    if (inflation == 0u) {
+      commit(dynamic, idx);
+    } else if (ring_count < inflation) {
+      ring[ring_count] = dynamic;
+      ring_idx[ring_count] = idx;
+      ++ring_count;
+    } else {
+      commit(ring[ring_head], ring_idx[ring_head]);
+      ring[ring_head] = dynamic;
+      ring_idx[ring_head] = idx;
+      if (++ring_head == inflation) ring_head = 0;
+    }
+  };
   while (t < t_end) {
+    if (near && !(t < near_t)) near = false;  // t only grows: nothing is shared from here on
+    if (block == nullptr && !near) {
+      // An unobserved block is unknown throughout and, beyond the near field, shares no voxel
+      // with another ray: count the voxels to where the ray leaves it without reading any.
+      std::uint32_t k = 0;
+      bool wrapped = false;
+      do {
+        ++k;
+        int axis = t_max[0] < t_max[1] ? 0 : 1;
+        if (t_max[2] < t_max[axis]) axis = 2;
+        t = t_max[axis];
+        t_max[axis] += t_delta[axis];
+        key[axis] += step[axis];
+        wrapped = (key[axis] & 7) == block_wrap[axis];
+      } while (!wrapped && t < t_end);
+      n += k;
+      if (unknown_on) sum += w_unknown * static_cast<float>(k);
+      for (std::uint32_t j = 0; j < k && j < inflation; ++j) defer_dynamic(0.0f, kFarVoxel);
+      if (wrapped && t < t_end) block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
+      continue;
+    }
     ++n;
     bool counted = true;
     std::uint32_t idx = kFarVoxel;
     if (near) {
-      if (t < near_t) {
-        idx = static_cast<std::uint32_t>(near_idx);
-        const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
-        if ((seen_bits[idx >> 3] & mask) != 0) {
-          counted = false;
-        } else {
-          seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen_bits[idx >> 3] | mask);
-        }
+      idx = static_cast<std::uint32_t>(near_idx);
+      const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
+      if ((seen_bits[idx >> 3] & mask) != 0) {
+        counted = false;
       } else {
-        near = false;  // t only grows: no voxel of this ray can be shared from here on
+        seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen_bits[idx >> 3] | mask);
       }
     }
     float dynamic = 0.0f;  // this step's free-space dynamic term (subject to inflation)
@@ -378,20 +411,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
         }
       }
     }
-    // Free or unknown step: its dynamic term waits until the ray has gone `inflation` more
-    // steps without meeting an occupied voxel.
-    if (inflation == 0u) {
-      commit(dynamic, idx);
-    } else if (ring_count < inflation) {
-      ring[ring_count] = dynamic;
-      ring_idx[ring_count] = idx;
-      ++ring_count;
-    } else {
-      commit(ring[ring_head], ring_idx[ring_head]);
-      ring[ring_head] = dynamic;
-      ring_idx[ring_head] = idx;
-      if (++ring_head == inflation) ring_head = 0;
-    }
+    defer_dynamic(dynamic, idx);
     int axis = t_max[0] < t_max[1] ? 0 : 1;
     if (t_max[2] < t_max[axis]) axis = 2;
     t = t_max[axis];

@@ -198,6 +198,26 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
   }
   const Vec3f d = b - a;
   std::uint32_t visited = 0;
+  // Most blocked edges cross a blocked voxel with the segment itself: walk it first (half-voxel
+  // samples; the verdict per voxel is the same exact test as below, so only the order changes).
+  {
+    const float len = std::sqrt(squared_norm(d));
+    const std::uint32_t samples = static_cast<std::uint32_t>(2.0f * len * inv_res) + 2u;
+    map::VoxelKey last{floor_index(a.x, inv_res) + 1, 0, 0};
+    for (std::uint32_t i = 0; i <= samples; ++i) {
+      const float t = static_cast<float>(i) / static_cast<float>(samples);
+      const map::VoxelKey key{floor_index(a.x + d.x * t, inv_res),
+                              floor_index(a.y + d.y * t, inv_res),
+                              floor_index(a.z + d.z * t, inv_res)};
+      if (key == last) continue;
+      last = key;
+      ++stats_.voxels_visited;
+      if (blocked(map_->state(key)) && voxel_hits(a, b, key)) {
+        ++stats_.edges_blocked;
+        return false;
+      }
+    }
+  }
   // Nested slab clipping: for each x column of voxels, the part of the segment within r of that
   // column bounds the y range; within each (x, y) column, it bounds the z range.
   const std::int32_t x_lo = floor_index(lo.x, inv_res);
