@@ -2,6 +2,9 @@
 
 #include <cmath>
 #include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace revisit::plan {
 namespace {
@@ -16,11 +19,14 @@ std::int32_t cell_coord(float v, float limit) {
 }
 
 float min2(float a, float b) { return a < b ? a : b; }
+std::int32_t clamp_i(std::int32_t v, std::int32_t lo, std::int32_t hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
 
 // Four-lane vectors (GNU vector extensions: SSE on x86-64, NEON on aarch64, lowered to scalar
-// code on the Cortex-M7) for the scans over the position arrays. The float operations per lane
-// are exactly the scalar ones (no contraction, see the compile options), so scans give the
-// same bits as d2_of().
+// code on the Cortex-M7) for the scans over the position arrays and blocks. The float
+// operations per lane are exactly the scalar ones (no contraction, see the compile options),
+// so every path gives the same bits as squared_norm(position - p).
 using F4 = float __attribute__((vector_size(16)));
 using I4 = std::int32_t __attribute__((vector_size(16)));
 constexpr std::uint32_t kLanes = 4;
@@ -33,71 +39,127 @@ F4 load4(const float* p) {
 F4 splat4(float v) { return F4{v, v, v, v}; }
 
 // Scans take two vectors per step (two independent dependency chains). Slot arrays are
-// padded to whole steps; the padding holds +inf like an empty slot.
+// padded to whole steps; the padding holds +inf like an empty slot. A block is one step.
 constexpr std::uint32_t kStep = 2 * kLanes;
+static_assert(NodeGrid::kBlockSlots == kStep, "a block is one scan step");
 std::uint32_t padded(std::uint32_t n) { return (n + kStep - 1) / kStep * kStep; }
 
 F4 select4(I4 mask, F4 a, F4 b) {
   return reinterpret_cast<F4>((mask & reinterpret_cast<I4>(a)) | (~mask & reinterpret_cast<I4>(b)));
 }
 
+// Lane k of a step (a: lanes 0-3, b: lanes 4-7) as bit k.
+std::uint32_t lane_bits(I4 a, I4 b) {
+#if defined(__SSE2__)
+  return static_cast<std::uint32_t>(_mm_movemask_ps(reinterpret_cast<__m128>(a))) |
+         static_cast<std::uint32_t>(_mm_movemask_ps(reinterpret_cast<__m128>(b))) << 4;
+#else
+  const I4 w = (a & I4{1, 2, 4, 8}) | (b & I4{16, 32, 64, 128});
+  return static_cast<std::uint32_t>(w[0] | w[1] | w[2] | w[3]);
+#endif
+}
+
+std::uint32_t lowest_bit(std::uint32_t bits) {
+  return static_cast<std::uint32_t>(__builtin_ctz(bits));
+}
+
+// Squared distances of one step of eight positions from p.
+struct Step {
+  F4 d2[2];
+  float at(std::uint32_t k) const { return d2[k / kLanes][k % kLanes]; }
+};
+Step step_d2(const float* x, const float* y, const float* z, F4 px, F4 py, F4 pz) {
+  const F4 ax = load4(x) - px, ay = load4(y) - py, az = load4(z) - pz;
+  const F4 bx = load4(x + kLanes) - px, by = load4(y + kLanes) - py, bz = load4(z + kLanes) - pz;
+  return {{ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz}};
+}
+
 }  // namespace
 
-std::size_t NodeGrid::required_bytes(std::uint32_t node_capacity, std::uint32_t bucket_count) {
+bool NodeGrid::arguments_valid(std::uint32_t bucket_count, float cell_m, const Aabb& bounds) {
+  if (bucket_count == 0 || bucket_count > (1u << 20) || (bucket_count & (bucket_count - 1)) != 0 ||
+      !(cell_m > 0.0f) || !std::isfinite(cell_m) || !bounds.valid() || !is_finite(bounds.min) ||
+      !is_finite(bounds.max)) {
+    return false;
+  }
+  const float limit = (kMaxCellCoord - 1000.0f) * cell_m;
+  return std::fabs(bounds.min.x) <= limit && std::fabs(bounds.min.y) <= limit &&
+         std::fabs(bounds.min.z) <= limit && std::fabs(bounds.max.x) <= limit &&
+         std::fabs(bounds.max.y) <= limit && std::fabs(bounds.max.z) <= limit;
+}
+
+std::uint32_t NodeGrid::blocks_needed(std::uint32_t node_capacity, float cell_m,
+                                      const Aabb& bounds) {
+  if (node_capacity > kMaxNodes) return 0;
+  const float inv = 1.0f / cell_m;
+  auto extent = [inv](float lo, float hi) {
+    return static_cast<std::uint64_t>(cell_coord(hi * inv, kMaxCellCoord) -
+                                      cell_coord(lo * inv, kMaxCellCoord) + 1);
+  };
+  const std::uint64_t cells = extent(bounds.min.x, bounds.max.x) *
+                              extent(bounds.min.y, bounds.max.y) *
+                              extent(bounds.min.z, bounds.max.z);
+  // Every cell holds at most one partly filled block (its first).
+  const std::uint64_t occupied = cells < node_capacity ? cells : node_capacity;
+  return static_cast<std::uint32_t>((node_capacity + (kBlockSlots - 1) * occupied) / kBlockSlots);
+}
+
+std::size_t NodeGrid::required_bytes(std::uint32_t node_capacity, std::uint32_t bucket_count,
+                                     float cell_m, const Aabb& bounds) {
+  if (!arguments_valid(bucket_count, cell_m, bounds)) return 0;
   const std::size_t n = padded(node_capacity);
-  return static_cast<std::size_t>(bucket_count) * sizeof(NodeIndex) + 3 * n * sizeof(float) +
-         2 * n * sizeof(NodeIndex) + n * sizeof(CellKey) + 8 * 16;
+  const std::size_t blocks = blocks_needed(node_capacity, cell_m, bounds);
+  return static_cast<std::size_t>(bucket_count) * sizeof(std::uint16_t) + blocks * sizeof(Block) +
+         3 * n * sizeof(float) + n * sizeof(CellKey) + n * sizeof(std::uint32_t) + 6 * 64;
 }
 
 Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& bounds, NodeTree& tree,
                       MemoryArena& arena) {
-  if (bucket_count == 0 || bucket_count > (1u << 20) || (bucket_count & (bucket_count - 1)) != 0 ||
-      !(cell_m > 0.0f) || !std::isfinite(cell_m) || !tree.initialised() || !bounds.valid() ||
-      !is_finite(bounds.min) || !is_finite(bounds.max)) {
-    return Status::kInvalidArgument;
-  }
-  const float limit = (kMaxCellCoord - 1000.0f) * cell_m;
-  if (std::fabs(bounds.min.x) > limit || std::fabs(bounds.min.y) > limit ||
-      std::fabs(bounds.min.z) > limit || std::fabs(bounds.max.x) > limit ||
-      std::fabs(bounds.max.y) > limit || std::fabs(bounds.max.z) > limit) {
+  if (!tree.initialised() || tree.capacity() > kMaxNodes ||
+      !arguments_valid(bucket_count, cell_m, bounds)) {
     return Status::kInvalidArgument;
   }
   const std::uint32_t n = padded(tree.capacity());
-  NodeIndex* heads = arena.take_array<NodeIndex>(bucket_count);
+  const std::uint32_t blocks = blocks_needed(tree.capacity(), cell_m, bounds);
+  std::uint16_t* heads = arena.take_array<std::uint16_t>(bucket_count);
+  Block* pool = arena.take_array<Block>(blocks);
   float* xs = arena.take_array<float>(n);
   float* ys = arena.take_array<float>(n);
   float* zs = arena.take_array<float>(n);
-  NodeIndex* next = arena.take_array<NodeIndex>(n);
-  NodeIndex* prev = arena.take_array<NodeIndex>(n);
   CellKey* cell = arena.take_array<CellKey>(n);
-  if (heads == nullptr || xs == nullptr || ys == nullptr || zs == nullptr || next == nullptr ||
-      prev == nullptr || cell == nullptr) {
+  std::uint32_t* loc = arena.take_array<std::uint32_t>(n);
+  if (heads == nullptr || pool == nullptr || xs == nullptr || ys == nullptr || zs == nullptr ||
+      cell == nullptr || loc == nullptr) {
     return Status::kCapacity;
   }
-  heads_ = heads, x_ = xs, y_ = ys, z_ = zs;
-  next_ = next, prev_ = prev, cell_ = cell;
+  heads_ = heads, blocks_ = pool, x_ = xs, y_ = ys, z_ = zs, cell_ = cell, loc_ = loc;
+  block_capacity_ = blocks;
   bucket_count_ = bucket_count;
   cell_m_ = cell_m;
   inv_cell_ = 1.0f / cell_m;
   tree_ = &tree;
-  dense_ = false;
   const Cell lo = cell_of(bounds.min);
   const Cell hi = cell_of(bounds.max);
-  const std::uint64_t cells = static_cast<std::uint64_t>(hi.x - lo.x + 1) *
-                              static_cast<std::uint64_t>(hi.y - lo.y + 1) *
-                              static_cast<std::uint64_t>(hi.z - lo.z + 1);
-  if (cells <= bucket_count) {
-    dense_ = true;
-    lo_ = lo;
-    dims_ = {hi.x - lo.x + 1, hi.y - lo.y + 1, hi.z - lo.z + 1};
-  }
+  lo_ = lo;
+  dims_ = {hi.x - lo.x + 1, hi.y - lo.y + 1, hi.z - lo.z + 1};
+  const std::uint64_t cells = static_cast<std::uint64_t>(dims_.x) *
+                              static_cast<std::uint64_t>(dims_.y) *
+                              static_cast<std::uint64_t>(dims_.z);
+  dense_ = cells <= bucket_count;
   clear();
   return Status::kOk;
 }
 
 void NodeGrid::clear() {
-  for (std::uint32_t b = 0; b < bucket_count_; ++b) heads_[b] = kNoNode;
-  for (std::uint32_t i = 0; i < padded(tree_->capacity()); ++i) x_[i] = y_[i] = z_[i] = INFINITY;
+  for (std::uint32_t b = 0; b < bucket_count_; ++b) heads_[b] = kNoBlock;
+  const std::uint32_t n = padded(tree_->capacity());
+  for (std::uint32_t i = 0; i < n; ++i) {
+    x_[i] = y_[i] = z_[i] = INFINITY;
+    loc_[i] = kNotInGrid;
+  }
+  blocks_in_use_ = 0;
+  blocks_touched_ = 0;
+  free_blocks_ = kNoBlock;
 }
 
 NodeGrid::Cell NodeGrid::cell_of(const Vec3f& p) const {
@@ -117,36 +179,96 @@ std::int32_t NodeGrid::bucket_of(std::int32_t x, std::int32_t y, std::int32_t z)
   return static_cast<std::int32_t>((h ^ (h >> 13) ^ (h >> 21)) & (bucket_count_ - 1));
 }
 
+std::uint16_t NodeGrid::first_block(std::int32_t bucket, const CellKey& key,
+                                    std::uint16_t* before) const {
+  std::uint16_t prev = kNoBlock;
+  std::uint16_t b = heads_[bucket];
+  while (b != kNoBlock && !(dense_ || blocks_[b].cell == key)) {
+    prev = b;
+    b = blocks_[b].next;
+  }
+  if (before != nullptr) *before = prev;
+  return b;
+}
+
 void NodeGrid::insert(NodeIndex node) {
+  if (node >= tree_->capacity() || loc_[node] != kNotInGrid) return;
   const Vec3f p = tree_->node(node).position;
   Cell c = cell_of(p);
-  if (dense_) {  // keep misplaced nodes in the extent (nodes are meant to be inside the bounds)
-    c.x = c.x < lo_.x ? lo_.x : (c.x >= lo_.x + dims_.x ? lo_.x + dims_.x - 1 : c.x);
-    c.y = c.y < lo_.y ? lo_.y : (c.y >= lo_.y + dims_.y ? lo_.y + dims_.y - 1 : c.y);
-    c.z = c.z < lo_.z ? lo_.z : (c.z >= lo_.z + dims_.z ? lo_.z + dims_.z - 1 : c.z);
+  // Keep misplaced nodes in the cells of the bounds (nodes are meant to be inside them): that
+  // is what bounds the number of cells, hence of blocks, in use.
+  c.x = clamp_i(c.x, lo_.x, lo_.x + dims_.x - 1);
+  c.y = clamp_i(c.y, lo_.y, lo_.y + dims_.y - 1);
+  c.z = clamp_i(c.z, lo_.z, lo_.z + dims_.z - 1);
+  const CellKey key{static_cast<std::int16_t>(c.x), static_cast<std::int16_t>(c.y),
+                    static_cast<std::int16_t>(c.z)};
+  const std::int32_t bucket = bucket_of(c.x, c.y, c.z);
+  std::uint16_t b = first_block(bucket, key, nullptr);
+  if (b == kNoBlock || blocks_[b].count == kBlockSlots) {
+    // A new first block for the cell, at the head of the bucket's chain.
+    if (free_blocks_ != kNoBlock) {
+      b = free_blocks_;
+      free_blocks_ = blocks_[b].next;
+    } else if (blocks_touched_ < block_capacity_) {
+      b = static_cast<std::uint16_t>(blocks_touched_++);
+    } else {
+      return;  // cannot happen while the pool bound holds (see the class comment)
+    }
+    Block& blk = blocks_[b];
+    for (std::uint32_t k = 0; k < kBlockSlots; ++k) {
+      blk.x[k] = blk.y[k] = blk.z[k] = INFINITY;
+      blk.node[k] = kNoNode;
+    }
+    blk.cell = key;
+    blk.count = 0;
+    blk.next = heads_[bucket];
+    heads_[bucket] = b;
+    ++blocks_in_use_;
   }
+  Block& blk = blocks_[b];
+  const std::uint32_t slot = blk.count++;
+  blk.x[slot] = p.x;
+  blk.y[slot] = p.y;
+  blk.z[slot] = p.z;
+  blk.node[slot] = node;
   x_[node] = p.x;
   y_[node] = p.y;
   z_[node] = p.z;
-  cell_[node] = {static_cast<std::int16_t>(c.x), static_cast<std::int16_t>(c.y),
-                 static_cast<std::int16_t>(c.z)};
-  const std::int32_t b = bucket_of(c.x, c.y, c.z);
-  prev_[node] = kNoNode;
-  next_[node] = heads_[b];
-  if (heads_[b] != kNoNode) prev_[heads_[b]] = node;
-  heads_[b] = node;
+  cell_[node] = key;
+  loc_[node] = static_cast<std::uint32_t>(b) * kBlockSlots + slot;
 }
 
 void NodeGrid::remove(NodeIndex node) {
-  if (prev_[node] != kNoNode) {
-    next_[prev_[node]] = next_[node];
-  } else {
-    const std::int32_t b = bucket_of(cell_[node].x, cell_[node].y, cell_[node].z);
-    if (b >= 0 && heads_[b] == node) heads_[b] = next_[node];
+  if (node >= tree_->capacity() || loc_[node] == kNotInGrid) return;
+  const CellKey key = cell_[node];
+  const std::int32_t bucket = bucket_of(key);
+  std::uint16_t before = kNoBlock;
+  const std::uint16_t f = first_block(bucket, key, &before);
+  // The cell's last node (last slot of its first block) fills the hole.
+  Block& first = blocks_[f];
+  const std::uint32_t last = first.count - 1u;
+  Block& hole = blocks_[loc_[node] / kBlockSlots];
+  const std::uint32_t slot = loc_[node] % kBlockSlots;
+  const NodeIndex moved = first.node[last];
+  hole.x[slot] = first.x[last];
+  hole.y[slot] = first.y[last];
+  hole.z[slot] = first.z[last];
+  hole.node[slot] = moved;
+  loc_[moved] = loc_[node];
+  first.x[last] = first.y[last] = first.z[last] = INFINITY;
+  first.node[last] = kNoNode;
+  first.count = static_cast<std::uint8_t>(last);
+  if (last == 0) {  // the first block is empty: unlink it
+    if (before == kNoBlock) {
+      heads_[bucket] = first.next;
+    } else {
+      blocks_[before].next = first.next;
+    }
+    first.next = free_blocks_;
+    free_blocks_ = f;
+    --blocks_in_use_;
   }
-  if (next_[node] != kNoNode) prev_[next_[node]] = prev_[node];
-  next_[node] = kNoNode;
-  prev_[node] = kNoNode;
+  loc_[node] = kNotInGrid;
   x_[node] = y_[node] = z_[node] = INFINITY;
 }
 
@@ -159,42 +281,42 @@ float NodeGrid::gap2(float v, std::int32_t k) const {
 std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
                                std::uint32_t capacity, bool* truncated) const {
   const float r2 = radius_m * radius_m;
-  Cell lo = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
-  Cell hi = cell_of({p.x + radius_m, p.y + radius_m, p.z + radius_m});
-  if (dense_) {  // cells outside the extent are empty
-    lo = {lo.x > lo_.x ? lo.x : lo_.x, lo.y > lo_.y ? lo.y : lo_.y, lo.z > lo_.z ? lo.z : lo_.z};
-    const Cell last{lo_.x + dims_.x - 1, lo_.y + dims_.y - 1, lo_.z + dims_.z - 1};
-    hi = {hi.x < last.x ? hi.x : last.x, hi.y < last.y ? hi.y : last.y,
-          hi.z < last.z ? hi.z : last.z};
-  }
+  // Cells outside those of the bounds are empty.
+  const Cell a = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
+  const Cell b = cell_of({p.x + radius_m, p.y + radius_m, p.z + radius_m});
+  const Cell last{lo_.x + dims_.x - 1, lo_.y + dims_.y - 1, lo_.z + dims_.z - 1};
+  const Cell lo{a.x > lo_.x ? a.x : lo_.x, a.y > lo_.y ? a.y : lo_.y, a.z > lo_.z ? a.z : lo_.z};
+  const Cell hi{b.x < last.x ? b.x : last.x, b.y < last.y ? b.y : last.y,
+                b.z < last.z ? b.z : last.z};
   std::uint32_t count = 0;
   bool more = false;
+  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), vr2 = splat4(r2);
+  // Appends the slots of one step that are in range (bit k: slot k); false once full.
+  auto take = [&](const Step& s, std::uint32_t bits, const NodeIndex* nodes,
+                  std::uint32_t first_index) {
+    for (; bits != 0; bits &= bits - 1) {
+      const std::uint32_t k = lowest_bit(bits);
+      if (count == capacity) {
+        more = true;
+        return false;
+      }
+      if (out_d2 != nullptr) out_d2[count] = s.at(k);
+      out[count++] = nodes != nullptr ? nodes[k] : static_cast<NodeIndex>(first_index + k);
+    }
+    return true;
+  };
   const std::uint64_t cells = static_cast<std::uint64_t>(hi.x >= lo.x ? hi.x - lo.x + 1 : 0) *
                               static_cast<std::uint64_t>(hi.y >= lo.y ? hi.y - lo.y + 1 : 0) *
                               static_cast<std::uint64_t>(hi.z >= lo.z ? hi.z - lo.z + 1 : 0);
   // A cell visit costs about as much as scanning kScanNodesPerCell slots.
   if (tree_->slot_count() <= cells * kScanNodesPerCell) {
-    // One pass over whole vectors; a vector with no slot in range (the common case) costs
-    // one compare and one test.
+    // One pass over whole steps; a step with no slot in range (the common case) costs one
+    // compare and one test.
     const std::uint32_t n = padded(tree_->slot_count());
-    const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), vr2 = splat4(r2);
-    for (std::uint32_t i = 0; i < n && !more; i += kStep) {
-      const std::uint32_t j = i + kLanes;
-      const F4 ax = load4(x_ + i) - px, ay = load4(y_ + i) - py, az = load4(z_ + i) - pz;
-      const F4 bx = load4(x_ + j) - px, by = load4(y_ + j) - py, bz = load4(z_ + j) - pz;
-      F4 d2[2] = {ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz};
-      const I4 in[2] = {d2[0] <= vr2, d2[1] <= vr2};
-      const I4 any = in[0] | in[1];
-      if ((any[0] | any[1] | any[2] | any[3]) == 0) continue;
-      for (std::uint32_t k = 0; k < kStep; ++k) {
-        if (in[k / kLanes][k % kLanes] == 0) continue;
-        if (count == capacity) {
-          more = true;
-          break;
-        }
-        if (out_d2 != nullptr) out_d2[count] = d2[k / kLanes][k % kLanes];
-        out[count++] = static_cast<NodeIndex>(i + k);
-      }
+    for (std::uint32_t i = 0; i < n; i += kStep) {
+      const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
+      const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
+      if (bits != 0 && !take(s, bits, nullptr, i)) break;
     }
     if (truncated != nullptr) *truncated = more;
     return count;
@@ -202,12 +324,12 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
   // Cells in range of the ball: per x column the y range, per (x, y) the z range, from what
   // is left of the radius (widened by a hair so that rounding never drops a cell).
   auto span = [this](float centre, float reach, std::int32_t lo_k, std::int32_t hi_k,
-                     std::int32_t* first, std::int32_t* last) {
+                     std::int32_t* first, std::int32_t* end) {
     const float widen = 1.0e-3f * cell_m_;
     const std::int32_t f = cell_coord((centre - reach - widen) * inv_cell_, kMaxCellCoord);
     const std::int32_t l = cell_coord((centre + reach + widen) * inv_cell_, kMaxCellCoord);
     *first = f > lo_k ? f : lo_k;
-    *last = l < hi_k ? l : hi_k;
+    *end = l < hi_k ? l : hi_k;
   };
   for (std::int32_t x = lo.x; x <= hi.x && !more; ++x) {
     const float gx = gap2(p.x, x);
@@ -219,20 +341,18 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
       if (gxy > r2) continue;
       std::int32_t z0, z1;
       span(p.z, std::sqrt(r2 - gxy), lo.z, hi.z, &z0, &z1);
-      // Dense mode: the cells of one (x, y) column are consecutive buckets (lo and hi were
-      // clamped to the extent above).
+      // Dense mode: the cells of one (x, y) column are consecutive buckets.
       const std::int32_t column = ((x - lo_.x) * dims_.y + (y - lo_.y)) * dims_.z - lo_.z;
       for (std::int32_t z = z0; z <= z1 && !more; ++z) {
-        const std::int32_t b = dense_ ? column + z : bucket_of(x, y, z);
-        for (NodeIndex i = heads_[b]; i != kNoNode; i = next_[i]) {
-          const float d2 = d2_of(i, p);
-          if (d2 > r2 || !in_cell(i, x, y, z)) continue;
-          if (count == capacity) {
-            more = true;
-            break;
-          }
-          if (out_d2 != nullptr) out_d2[count] = d2;
-          out[count++] = i;
+        const CellKey key{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y),
+                          static_cast<std::int16_t>(z)};
+        const std::int32_t bucket = dense_ ? column + z : bucket_of(x, y, z);
+        for (std::uint16_t k = heads_[bucket]; k != kNoBlock; k = blocks_[k].next) {
+          const Block& blk = blocks_[k];
+          if (!dense_ && !(blk.cell == key)) continue;
+          const Step s = step_d2(blk.x, blk.y, blk.z, px, py, pz);
+          const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
+          if (bits != 0 && !take(s, bits, blk.node, 0)) break;
         }
       }
     }
@@ -252,12 +372,10 @@ NodeIndex NodeGrid::nearest_by_scan(const Vec3f& p) const {
   I4 at[2] = {I4{0, 1, 2, 3}, I4{4, 5, 6, 7}};
   const I4 step = I4{kStep, kStep, kStep, kStep};
   for (std::uint32_t i = 0; i < n; i += kStep) {
+    const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
     for (std::uint32_t h = 0; h < 2; ++h) {
-      const std::uint32_t j = i + h * kLanes;
-      const F4 dx = load4(x_ + j) - px, dy = load4(y_ + j) - py, dz = load4(z_ + j) - pz;
-      const F4 d2 = dx * dx + dy * dy + dz * dz;
-      const I4 closer = d2 < best[h];
-      best[h] = select4(closer, d2, best[h]);
+      const I4 closer = s.d2[h] < best[h];
+      best[h] = select4(closer, s.d2[h], best[h]);
       best_i[h] = (closer & at[h]) | (~closer & best_i[h]);
       at[h] += step;
     }
@@ -289,6 +407,7 @@ NodeIndex NodeGrid::nearest(const Vec3f& p) const {
   const float fz = p.z * inv_cell_ - static_cast<float>(c.z);
   float inner = min2(min2(min2(fx, 1.0f - fx), min2(fy, 1.0f - fy)), min2(fz, 1.0f - fz));
   inner = inner < 0.0f ? 0.0f : inner;
+  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z);
   std::uint32_t cells_visited = 0;
   for (std::int32_t ring = 0;; ++ring) {
     const std::uint32_t side = static_cast<std::uint32_t>(2 * ring + 1);
@@ -305,14 +424,25 @@ NodeIndex NodeGrid::nearest(const Vec3f& p) const {
         const std::int32_t step = on_shell ? 1 : 2 * ring;
         for (std::int32_t dz = -ring; dz <= ring; dz += step) {
           if (gxy + gap2(p.z, c.z + dz) > best_d2) continue;  // cannot hold a closer node
-          const std::int32_t b = bucket_of(c.x + dx, c.y + dy, c.z + dz);
-          if (b < 0) continue;
-          for (NodeIndex i = heads_[b]; i != kNoNode; i = next_[i]) {
-            const float d2 = d2_of(i, p);
-            if ((d2 < best_d2 || (d2 == best_d2 && i < best)) &&
-                in_cell(i, c.x + dx, c.y + dy, c.z + dz)) {
-              best_d2 = d2;
-              best = i;
+          const std::int32_t bucket = bucket_of(c.x + dx, c.y + dy, c.z + dz);
+          if (bucket < 0) continue;
+          const CellKey key{static_cast<std::int16_t>(c.x + dx),
+                            static_cast<std::int16_t>(c.y + dy),
+                            static_cast<std::int16_t>(c.z + dz)};
+          for (std::uint16_t k = heads_[bucket]; k != kNoBlock; k = blocks_[k].next) {
+            const Block& blk = blocks_[k];
+            if (!dense_ && !(blk.cell == key)) continue;
+            const Step s = step_d2(blk.x, blk.y, blk.z, px, py, pz);
+            const F4 vb = splat4(best_d2);
+            // Empty slots (+inf, kNoNode) never win: not closer, and no lower index on a tie.
+            for (std::uint32_t bits = lane_bits(s.d2[0] <= vb, s.d2[1] <= vb); bits != 0;
+                 bits &= bits - 1) {
+              const std::uint32_t j = lowest_bit(bits);
+              const float d2 = s.at(j);
+              if (d2 < best_d2 || (d2 == best_d2 && blk.node[j] < best)) {
+                best_d2 = d2;
+                best = blk.node[j];
+              }
             }
           }
         }

@@ -11,23 +11,31 @@ namespace revisit::plan {
 // Fixed-capacity uniform grid over tree nodes for radius and nearest queries. Space is cut into
 // cubic cells of `cell_m` (a fraction of the connection radius). When the cells covering the
 // given bounds fit in `bucket_count`, each cell is its own bucket (dense mode); otherwise cell
-// coordinates are hashed into the fixed table (never resized) and each node's cell is kept so
-// that nodes of other cells sharing a bucket are skipped. Buckets chain nodes through compact
-// per-node arrays (position copy, links, cell) owned by the grid, so queries walk a few
-// cache-friendly arrays instead of the tree's nodes. Insert and remove are O(1); results are
-// exact. Nodes must lie inside the bounds given at init. Small trees are scanned instead (a
-// vectorised pass over the position arrays beats visiting mostly empty cells).
+// coordinates are hashed into the fixed table (never resized). A cell keeps its nodes in
+// blocks of kBlockSlots positions (structure of arrays, empty slots +inf), so that a query
+// tests a whole block with a few vector operations instead of chasing one link per node. Each
+// block belongs to one cell (blocks of cells sharing a bucket are chained together and told
+// apart by their cell); only a cell's first block may be partly filled, so the blocks taken
+// from the fixed pool never exceed (nodes + (kBlockSlots - 1) * min(nodes, cells)) /
+// kBlockSlots. Insert and remove are O(blocks in the bucket); results are exact and, per cell,
+// in the same order in both modes. Nodes outside the bounds given at init are kept in the
+// nearest cell of the bounds (they are not meant to be there). Small trees are scanned instead
+// (a vectorised pass over per-slot position arrays beats visiting mostly empty cells).
 class NodeGrid {
  public:
   static constexpr float kMaxCellCoord = 32000.0f;
+  static constexpr std::uint32_t kBlockSlots = 8;
 
-  static std::size_t required_bytes(std::uint32_t node_capacity, std::uint32_t bucket_count);
+  // Bytes init() takes for these arguments (0 if they are invalid).
+  static std::size_t required_bytes(std::uint32_t node_capacity, std::uint32_t bucket_count,
+                                    float cell_m, const Aabb& bounds);
   // bucket_count: a power of two in [1, 2^20]; cell_m > 0; the bounds' cell coordinates must
-  // fit in int16 (|coordinate| / cell_m < 32000).
+  // fit in int16 (|coordinate| / cell_m < 31000); node capacity at most kMaxNodes.
   Status init(std::uint32_t bucket_count, float cell_m, const Aabb& bounds, NodeTree& tree,
               MemoryArena& arena);
 
   void clear();
+  // A node already in the grid (insert) or not in it (remove) is ignored.
   void insert(NodeIndex node);
   void remove(NodeIndex node);
 
@@ -43,22 +51,42 @@ class NodeGrid {
 
   float cell_m() const { return cell_m_; }
   bool dense() const { return dense_; }
+  std::uint32_t block_capacity() const { return block_capacity_; }
+  std::uint32_t blocks_in_use() const { return blocks_in_use_; }
 
  private:
   struct Cell {
     std::int32_t x, y, z;
   };
+  struct CellKey {
+    std::int16_t x, y, z;
+    bool operator==(const CellKey& o) const { return x == o.x && y == o.y && z == o.z; }
+  };
+  // Empty slots (index >= count) hold +inf positions and kNoNode.
+  struct alignas(64) Block {
+    float x[kBlockSlots];
+    float y[kBlockSlots];
+    float z[kBlockSlots];
+    NodeIndex node[kBlockSlots];
+    CellKey cell;
+    std::uint16_t next;  // next block of the bucket, or of the free list
+    std::uint8_t count;
+  };
+  static constexpr std::uint16_t kNoBlock = 0xFFFF;
+  static constexpr std::uint32_t kNotInGrid = 0xFFFFFFFFu;
+
+  // Blocks the pool needs for node_capacity nodes (0 for invalid arguments).
+  static std::uint32_t blocks_needed(std::uint32_t node_capacity, float cell_m, const Aabb& bounds);
+  static bool arguments_valid(std::uint32_t bucket_count, float cell_m, const Aabb& bounds);
+
   Cell cell_of(const Vec3f& p) const;
   // Bucket of a cell, or -1 for a cell outside the dense extent (it holds no nodes).
   std::int32_t bucket_of(std::int32_t x, std::int32_t y, std::int32_t z) const;
-  bool in_cell(NodeIndex i, std::int32_t x, std::int32_t y, std::int32_t z) const {
-    return dense_ || (cell_[i].x == x && cell_[i].y == y && cell_[i].z == z);
-  }
+  std::int32_t bucket_of(const CellKey& k) const { return bucket_of(k.x, k.y, k.z); }
+  // The cell's first block (the only one that may be partly filled) and the block before it
+  // in the bucket's chain (kNoBlock: it is the head).
+  std::uint16_t first_block(std::int32_t bucket, const CellKey& key, std::uint16_t* before) const;
   float gap2(float v, std::int32_t k) const;
-  float d2_of(NodeIndex i, const Vec3f& p) const {
-    const float dx = x_[i] - p.x, dy = y_[i] - p.y, dz = z_[i] - p.z;
-    return dx * dx + dy * dy + dz * dz;
-  }
   NodeIndex nearest_by_scan(const Vec3f& p) const;
 
   // Cost model for choosing between cells and a scan (measured on x86-64; only speed depends
@@ -66,25 +94,26 @@ class NodeGrid {
   static constexpr std::uint32_t kScanNodesPerCell = 16;
   static constexpr std::uint32_t kScanNearestSlots = 512;
 
-  struct CellKey {
-    std::int16_t x, y, z;
-  };
   NodeTree* tree_ = nullptr;
-  NodeIndex* heads_ = nullptr;
+  std::uint16_t* heads_ = nullptr;  // first block of each bucket
+  Block* blocks_ = nullptr;
+  std::uint32_t block_capacity_ = 0;
+  std::uint32_t blocks_in_use_ = 0;
+  std::uint32_t blocks_touched_ = 0;  // pool blocks handed out at least once since clear()
+  std::uint16_t free_blocks_ = kNoBlock;
   // Per node slot (padded to whole vectors), positions as separate arrays so that scans
   // vectorise; +inf for a slot not in the grid, so that scans need no liveness test.
   float* x_ = nullptr;
   float* y_ = nullptr;
   float* z_ = nullptr;
-  NodeIndex* next_ = nullptr;
-  NodeIndex* prev_ = nullptr;
-  CellKey* cell_ = nullptr;
+  CellKey* cell_ = nullptr;       // the node's cell
+  std::uint32_t* loc_ = nullptr;  // block * kBlockSlots + slot, kNotInGrid
   std::uint32_t bucket_count_ = 0;
   float cell_m_ = 1.0f;
   float inv_cell_ = 1.0f;
   bool dense_ = false;
-  Cell lo_{0, 0, 0};    // dense extent: first cell
-  Cell dims_{0, 0, 0};  // dense extent: cells per axis
+  Cell lo_{0, 0, 0};    // cells of the bounds: first cell
+  Cell dims_{0, 0, 0};  // cells of the bounds: cells per axis
 };
 
 }  // namespace revisit::plan

@@ -55,7 +55,7 @@ bool RrtStar::config_valid(const PlannerConfig& c) {
 std::size_t RrtStar::required_bytes(const PlannerConfig& c) {
   const std::size_t n = static_cast<std::size_t>(c.max_neighbours) + 1;
   return NodeTree::required_bytes(c.capacity) +
-         NodeGrid::required_bytes(c.capacity, c.grid_buckets) +
+         NodeGrid::required_bytes(c.capacity, c.grid_buckets, grid_cell_m(c), c.bounds) +
          n * (sizeof(NodeIndex) + 2 * sizeof(float) + sizeof(std::uint8_t) +
               sizeof(std::uint16_t)) +
          5 * kPad;

@@ -35,7 +35,8 @@ const Aabb kBounds{{-8, -5, -1.5f}, {8, 5, 1.5f}};
 
 struct GridFixture : ::testing::TestWithParam<std::uint32_t> {
   void build(std::uint32_t buckets, float cell) {
-    buffer.resize(NodeTree::required_bytes(2000) + NodeGrid::required_bytes(2000, buckets));
+    buffer.resize(NodeTree::required_bytes(2000) +
+                  NodeGrid::required_bytes(2000, buckets, cell, kBounds));
     MemoryArena arena(buffer.data(), buffer.size());
     ASSERT_EQ(tree.init(2000, arena), Status::kOk);
     ASSERT_EQ(grid.init(buckets, cell, kBounds, tree, arena), Status::kOk);
@@ -113,7 +114,8 @@ TEST_P(GridFixture, DenseModeIsUsedWhenTheBoundsFitTheBuckets) {
 }
 
 TEST(NodeGrid, WithinStopsAtCapacityAndSaysSo) {
-  std::vector<std::uint8_t> buffer(NodeTree::required_bytes(64) + NodeGrid::required_bytes(64, 64));
+  std::vector<std::uint8_t> buffer(NodeTree::required_bytes(64) +
+                                   NodeGrid::required_bytes(64, 64, 1.0f, kBounds));
   MemoryArena arena(buffer.data(), buffer.size());
   NodeTree tree;
   NodeGrid grid;
