@@ -145,18 +145,6 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
       if (st.replans != replans_seen) {
         replans_seen = st.replans;
         result->replan_ms.push_back(st.last_replan_us * 1e-3);
-        if (std::getenv("REVISIT_EXPLORE_DEBUG") != nullptr) {
-          const explore::ReplanResult& rr = controller->last_replan();
-          const plan::PlannerStats& ps = explorer->planner().stats();
-          std::fprintf(stderr,
-                       "s%d replan %u: nodes %u best %.2f gain %.2f target (%.2f %.2f %.2f) | "
-                       "iters %llu added %llu blocked %llu close %llu\n",
-                       session, st.replans, rr.nodes, double(rr.best_score), double(rr.best_gain),
-                       double(rr.target_position.x), double(rr.target_position.y),
-                       double(rr.target_position.z), (unsigned long long)ps.iterations,
-                       (unsigned long long)ps.nodes_added, (unsigned long long)ps.steer_blocked,
-                       (unsigned long long)ps.samples_too_close);
-        }
       }
       if (!controller->in_session()) break;
       if (clock.now_s() - start_s > cfg.session_timeout_s) {

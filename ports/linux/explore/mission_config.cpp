@@ -60,8 +60,8 @@ MissionConfig default_mission_config() {
   c.camera.max_range_m = 7.0;
   c.camera.width_px = 80;
   c.camera.height_px = 30;
-  c.drone.max_speed_mps = 1.0;
-  c.drone.max_yaw_rate_rps = 1.0;
+  c.drone.max_speed_mps = 0.25;
+  c.drone.max_yaw_rate_rps = 0.5;
   c.drone.body_radius_m = 0.25;
   return c;
 }
