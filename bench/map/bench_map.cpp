@@ -146,12 +146,17 @@ std::unique_ptr<octomap::OcTree> make_octree(double res_m) {
 // the machine's load during the run affects both alike (the machine is shared); this costs
 // each library its cache state at every scan, a small handicap that falls on both.
 bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_octomap,
-              Result* result, map::DynamicMap* map, std::unique_ptr<std::uint8_t[]>* memory,
-              std::unique_ptr<octomap::OcTree>* tree, std::string* error) {
+              bool local_grid, Result* result, map::DynamicMap* map,
+              std::unique_ptr<std::uint8_t[]>* memory, std::unique_ptr<octomap::OcTree>* tree,
+              std::string* error) {
   map::MapConfig config;
   config.resolution_m = static_cast<float>(run.res_m);
   config.params = map::OccupancyParams::default_preset();
   config.block_capacity = blocks_for(graph, run.res_m, run.max_range_m);
+  // The dense per-scan grid covers every ray of the workload (cut at its max range).
+  // The hashed scratch then only serves rays the grid cannot take (none here).
+  config.local_range_m = local_grid ? static_cast<float>(run.max_range_m) : 0.0f;
+  if (local_grid) config.scan_block_capacity = 64;
   const std::size_t bytes = map::DynamicMap::required_bytes(config);
   memory->reset(new std::uint8_t[bytes]);
   const float max_range = static_cast<float>(run.max_range_m);
@@ -252,6 +257,8 @@ int bench_main(int argc, char** argv) {
   flags.add_bool("small", false, "only W1-small at 0.1 m (for callgrind instruction counts)");
   flags.add_bool("synthetic", false, "only a 2-scan synthetic graph (a smoke test)");
   flags.add_bool("no-octomap", false, "skip OctoMap (no ratio, no Jaccard)");
+  flags.add_bool("no-local-grid", false,
+                 "trace every ray in the hashed scratch (MapConfig::local_range_m = 0)");
   flags.add_int("repeat", 1, "runs per library and workload; the median is reported", 1, 99);
   std::string error;
   bool help = false;
@@ -266,6 +273,7 @@ int bench_main(int argc, char** argv) {
   const std::string dir = flags.get_string("workloads-dir");
   const bool with_octomap = !flags.get_bool("no-octomap");
   const int repeat = static_cast<int>(flags.get_int("repeat"));
+  const bool local_grid = !flags.get_bool("no-local-grid");
 
   std::vector<Run> runs;
   if (flags.get_bool("synthetic")) {
@@ -309,7 +317,8 @@ int bench_main(int argc, char** argv) {
     map::DynamicMap map;
     std::unique_ptr<std::uint8_t[]> memory;
     std::unique_ptr<octomap::OcTree> tree;
-    if (!run_both(graph, run, repeat, with_octomap, &result, &map, &memory, &tree, &error)) {
+    if (!run_both(graph, run, repeat, with_octomap, local_grid, &result, &map, &memory, &tree,
+                  &error)) {
       std::fprintf(stderr, "revisit-bench-map: %s %g m: %s\n", run.name.c_str(), run.res_m,
                    error.c_str());
       return 1;
@@ -339,7 +348,8 @@ int bench_main(int argc, char** argv) {
     }
     std::printf(
         "\n  revisit: %llu occupied, %llu free, %u of %u blocks, %.2f bytes/known voxel, "
-        "rejected %llu, dropped %llu, scan scratch peak %u blocks, %llu flushes\n",
+        "rejected %llu, dropped %llu, scan scratch peak %u blocks, %llu flushes, %llu rays in "
+        "the dense grid\n",
         static_cast<unsigned long long>(result.revisit_occupied),
         static_cast<unsigned long long>(result.revisit_free), result.stats.blocks_used,
         result.stats.block_capacity, result.bytes_per_known_voxel,
@@ -347,7 +357,8 @@ int bench_main(int argc, char** argv) {
                                         result.stats.rejected_out_of_extent +
                                         result.stats.rejected_zero_length),
         static_cast<unsigned long long>(result.stats.dropped_updates),
-        result.stats.scan_blocks_peak, static_cast<unsigned long long>(result.stats.scan_flushes));
+        result.stats.scan_blocks_peak, static_cast<unsigned long long>(result.stats.scan_flushes),
+        static_cast<unsigned long long>(result.stats.local_rays));
     if (result.have_octomap) {
       std::printf("  octomap: %llu occupied, %llu free; jaccard occupied %.5f, free %.5f\n",
                   static_cast<unsigned long long>(result.octomap_occupied),

@@ -1,5 +1,6 @@
 #include "core/map/dynamic_map.hpp"
 
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 
@@ -39,9 +40,15 @@ struct Layout {
   std::uint32_t hash_size = 0;
   std::uint32_t scan_capacity = 0;
   std::uint32_t cache_size = 0;
-  std::uint64_t fixed_bytes = 0;  // index + scan scratch + cache
+  std::uint64_t fixed_bytes = 0;  // index + scan scratch + cache + local grid
   std::uint64_t total_bytes = 0;  // everything incl. alignment slack
+  std::uint32_t local_dim = 0;    // blocks per edge of the dense grid, 0 = none
+  std::int32_t local_half_voxels = 0;
 };
+
+constexpr std::uint64_t kMaxLocalBlocks = 1u << 24;
+// Per block of the dense grid: miss and hit masks, list entry, dirty flag.
+constexpr std::size_t kLocalBytesPerBlock = 16 * sizeof(std::uint64_t) + sizeof(std::uint32_t) + 1;
 
 Layout layout_of(const MapConfig& c) {
   Layout l;
@@ -50,8 +57,19 @@ Layout layout_of(const MapConfig& c) {
   if (!(c.resolution_m >= kMinResolutionM && c.resolution_m <= kMaxResolutionM) ||
       !std::isfinite(1.0 / res) || to_fixed_log_odds(c.params, f) != Status::kOk ||
       c.block_capacity == 0 || c.block_capacity > kMaxBlockCapacity || c.max_probe == 0 ||
-      c.block_cache_bits > kMaxCacheBits) {
+      c.block_cache_bits > kMaxCacheBits || !(c.local_range_m >= 0.0f) ||
+      !std::isfinite(c.local_range_m)) {
     return l;
+  }
+  std::uint64_t local_blocks = 0;
+  if (c.local_range_m > 0.0f) {
+    const double h = std::ceil(static_cast<double>(c.local_range_m) / res) + 1.0;
+    if (!(h <= static_cast<double>(kMaxVoxelCoord))) return l;
+    l.local_half_voxels = static_cast<std::int32_t>(h);
+    const std::uint64_t dim = 2 * ((static_cast<std::uint64_t>(h) + 7) / 8) + 1;
+    local_blocks = dim * dim * dim;
+    if (local_blocks > kMaxLocalBlocks) return l;
+    l.local_dim = static_cast<std::uint32_t>(dim);
   }
   const std::uint64_t requested =
       c.hash_capacity != 0 ? c.hash_capacity : std::uint64_t{2} * c.block_capacity;
@@ -61,7 +79,8 @@ Layout layout_of(const MapConfig& c) {
   l.cache_size = c.block_cache_bits != 0 ? 1u << (3 * c.block_cache_bits) : 0u;
   l.fixed_bytes = BlockIndex::bytes_for(l.hash_size) +
                   (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
-                  std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t));
+                  std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) +
+                  local_blocks * kLocalBytesPerBlock;
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
   l.valid = true;
@@ -133,7 +152,15 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
       arena.take((std::size_t{l.scan_capacity} + 1) * sizeof(ScanBlock), kAlign));
   cache_keys_ = l.cache_size != 0 ? arena.take_array<std::uint64_t>(l.cache_size) : nullptr;
   cache_slots_ = l.cache_size != 0 ? arena.take_array<std::uint32_t>(l.cache_size) : nullptr;
-  if (voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
+  const std::size_t local_blocks = std::size_t{l.local_dim} * l.local_dim * l.local_dim;
+  local_masks_ = local_blocks != 0 ? static_cast<std::uint64_t*>(arena.take(
+                                         local_blocks * 16 * sizeof(std::uint64_t), kAlign))
+                                   : nullptr;
+  local_list_ = local_blocks != 0 ? arena.take_array<std::uint32_t>(local_blocks) : nullptr;
+  local_dirty_ = local_blocks != 0 ? arena.take_array<std::uint8_t>(local_blocks) : nullptr;
+  if ((local_blocks != 0 &&
+       (local_masks_ == nullptr || local_list_ == nullptr || local_dirty_ == nullptr)) ||
+      voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
       slot_in_session_ == nullptr || session_blocks_ == nullptr || scan_blocks_ == nullptr ||
       (l.cache_size != 0 && (cache_keys_ == nullptr || cache_slots_ == nullptr)) ||
       !index_.init(arena, l.hash_size, config.max_probe)) {
@@ -147,6 +174,13 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   scan_capacity_ = l.scan_capacity;
   spare_masks_ = scan_blocks_[scan_capacity_].miss;
   cache_bits_ = l.cache_size != 0 ? config.block_cache_bits : 0;
+  local_dim_ = l.local_dim;
+  local_half_blocks_ = static_cast<std::int32_t>(l.local_dim / 2);
+  local_reach_ = static_cast<double>(l.local_half_voxels);
+  for (std::size_t i = 0; i < local_blocks * 16; ++i) local_masks_[i] = 0;
+  for (std::size_t i = 0; i < local_blocks; ++i) local_dirty_[i] = 0;
+  local_used_ = 0;
+  local_active_ = false;
   voxels_ = voxels;
   clear();
   return Status::kOk;
@@ -432,8 +466,228 @@ void DynamicMap::trace_ray_signed(const VoxelRay& ray, bool hit_end) {
   counters_.dropped_updates += dropped;
 }
 
-void DynamicMap::apply_block(const ScanBlock& sb) {
-  const std::uint32_t slot = sb.slot;
+bool DynamicMap::begin_local_scan(const std::int32_t ka[3]) {
+  local_active_ = false;
+  if (local_dim_ == 0) return false;
+  const std::int32_t h = static_cast<std::int32_t>(local_reach_);
+  for (int i = 0; i < 3; ++i) {
+    // Every end voxel the grid accepts must be inside the extent.
+    if (ka[i] - h < -kMaxVoxelCoord || ka[i] + h > kMaxVoxelCoord) return false;
+    local_lo_[i] = (ka[i] >> 3) - local_half_blocks_;
+  }
+  const std::uint32_t c = static_cast<std::uint32_t>(local_half_blocks_);
+  local_origin_ = c + local_dim_ * (c + local_dim_ * c);
+  local_active_ = true;
+  return true;
+}
+
+// The grid accepted the ray (both end voxels inside it), so every voxel of it is inside too: the
+// traversal's keys move monotonically from floor(a) to floor(b) on each axis.
+void DynamicMap::trace_local(const double a[3], const double b[3], const std::int32_t ka[3],
+                             const std::int32_t kb[3], bool hit_end) {
+  const unsigned signs =
+      (kb[0] > ka[0] ? 1u : 0u) | (kb[1] > ka[1] ? 2u : 0u) | (kb[2] > ka[2] ? 4u : 0u);
+  switch (signs) {
+    case 0:
+      trace_local_signed<false, false, false>(a, b, ka, kb, hit_end);
+      break;
+    case 1:
+      trace_local_signed<true, false, false>(a, b, ka, kb, hit_end);
+      break;
+    case 2:
+      trace_local_signed<false, true, false>(a, b, ka, kb, hit_end);
+      break;
+    case 3:
+      trace_local_signed<true, true, false>(a, b, ka, kb, hit_end);
+      break;
+    case 4:
+      trace_local_signed<false, false, true>(a, b, ka, kb, hit_end);
+      break;
+    case 5:
+      trace_local_signed<true, false, true>(a, b, ka, kb, hit_end);
+      break;
+    case 6:
+      trace_local_signed<false, true, true>(a, b, ka, kb, hit_end);
+      break;
+    default:
+      trace_local_signed<true, true, true>(a, b, ka, kb, hit_end);
+      break;
+  }
+}
+
+namespace {
+
+// One axis of VoxelRay::init with the direction known: the same expressions, so the same doubles.
+template <bool P>
+inline void local_axis(double a, double b, std::int32_t ka, std::int32_t kb, std::uint32_t& left,
+                       double& t, double& dt) {
+  left = static_cast<std::uint32_t>(P ? kb - ka : ka - kb);
+  if (left == 0) {
+    t = VoxelRay::kNever;
+    dt = 0.0;
+    return;
+  }
+  const double d = b - a;
+  if (P) {
+    dt = 1.0 / d;
+    t = (static_cast<double>(ka) + 1.0 - a) / d;
+  } else {
+    dt = -1.0 / d;
+    t = (a - static_cast<double>(ka)) / -d;
+  }
+}
+
+}  // namespace
+
+// trace_ray_signed's loop (the same stepping, so the same voxels) on the dense grid: a block
+// change is an index step, and the block is listed the first time a ray enters it.
+template <bool PX, bool PY, bool PZ>
+void DynamicMap::trace_local_signed(const double a[3], const double b[3], const std::int32_t ka[3],
+                                    const std::int32_t kb[3], bool hit_end) {
+  constexpr std::int32_t sz = PZ ? 1 : -1;
+  std::uint32_t left_x, left_y, left_z;
+  double tx, ty, tz, dtx, dty, dtz;
+  local_axis<PX>(a[0], b[0], ka[0], kb[0], left_x, tx, dtx);
+  local_axis<PY>(a[1], b[1], ka[1], kb[1], left_y, ty, dty);
+  local_axis<PZ>(a[2], b[2], ka[2], kb[2], left_z, tz, dtz);
+  const std::uint32_t lx = static_cast<std::uint32_t>(ka[0] & 7);
+  const std::uint32_t ly = static_cast<std::uint32_t>(ka[1] & 7);
+  const std::uint32_t lz = static_cast<std::uint32_t>(ka[2] & 7);
+  std::uint32_t cx, rx, cy, ry, cz, rz;
+  bool xx, xy, xz;
+  start_run(left_x, PX ? 8 - lx : lx + 1, cx, rx, xx);
+  start_run(left_y, PY ? 8 - ly : ly + 1, cy, ry, xy);
+  start_run(left_z, PZ ? 8 - lz : lz + 1, cz, rz, xz);
+  constexpr unsigned rot_x = PX ? 1u : 63u;
+  constexpr unsigned rot_y = PY ? 8u : 56u;
+  int active = (left_x != 0) + (left_y != 0) + (left_z != 0);
+
+  const std::int32_t dim = static_cast<std::int32_t>(local_dim_);
+  const std::int32_t step_x = PX ? 1 : -1;
+  const std::int32_t step_y = PY ? dim : -dim;
+  const std::int32_t step_z = PZ ? dim * dim : -(dim * dim);
+  std::uint64_t* const masks = local_masks_;
+  std::uint8_t* const dirty = local_dirty_;
+  std::uint32_t* const list = local_list_;
+  std::uint32_t used = local_used_;
+  std::uint32_t gi = local_origin_;
+  if (dirty[gi] == 0) {
+    dirty[gi] = 1;
+    list[used++] = gi;
+  }
+  std::uint64_t* base = masks + std::size_t{gi} * 16;
+  std::uint64_t* w = base + lz;
+  std::uint64_t m = std::uint64_t{1} << (lx + 8 * ly);
+  std::uint64_t acc = 0;
+
+  auto switch_block = [&](std::int32_t step) {
+    *w |= acc;
+    acc = 0;
+    const std::ptrdiff_t wi = w - base;
+    gi = static_cast<std::uint32_t>(static_cast<std::int32_t>(gi) + step);
+    base = masks + std::size_t{gi} * 16;
+    w = base + wi;
+    if (dirty[gi] == 0) {
+      dirty[gi] = 1;
+      list[used++] = gi;
+    }
+  };
+
+  if (active > 0) {
+    for (;;) {
+      acc |= m;
+      if (tx < ty && tx < tz) {
+        tx += dtx;
+        m = rotl(m, rot_x);
+        opaque(m);
+        if (--cx == 0) {
+          if (xx) {
+            m = rotl(m, PX ? 56u : 8u);
+            start_run(rx, 8, cx, rx, xx);
+            switch_block(step_x);
+          }
+          if (cx == 0) {
+            tx = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      } else if (ty < tz) {
+        ty += dty;
+        m = rotl(m, rot_y);
+        opaque(m);
+        if (--cy == 0) {
+          if (xy) {
+            start_run(ry, 8, cy, ry, xy);
+            switch_block(step_y);
+          }
+          if (cy == 0) {
+            ty = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      } else {
+        tz += dtz;
+        *w |= acc;
+        acc = 0;
+        w += sz;
+        if (--cz == 0) {
+          if (xz) {
+            start_run(rz, 8, cz, rz, xz);
+            w = base + (sz > 0 ? 0 : 7);
+            switch_block(step_z);
+          }
+          if (cz == 0) {
+            tz = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      }
+    }
+  }
+  *w |= acc;
+  if (hit_end) w[8] |= m;  // the hit mask follows the miss mask
+  local_used_ = used;
+}
+
+// Applies the grid's touched blocks (each once: one index probe per block per scan) and empties
+// the grid. A block that the hashed path also touched in this scan is merged into its scratch
+// entry, so that flush_scan() still applies each voxel once.
+void DynamicMap::flush_local() {
+  const std::uint32_t dim = local_dim_;
+  for (std::uint32_t i = 0; i < local_used_; ++i) {
+    const std::uint32_t gi = local_list_[i];
+    std::uint64_t* mk = local_masks_ + std::size_t{gi} * 16;
+    const std::int32_t gx = static_cast<std::int32_t>(gi % dim);
+    const std::int32_t gy = static_cast<std::int32_t>((gi / dim) % dim);
+    const std::int32_t gz = static_cast<std::int32_t>(gi / (dim * dim));
+    const std::uint32_t slot =
+        find_or_allocate_slot(pack_block(local_lo_[0] + gx, local_lo_[1] + gy, local_lo_[2] + gz));
+    if (slot == kNone) {
+      std::uint64_t lost = 0;
+      for (int w = 0; w < 8; ++w) {
+        lost += static_cast<std::uint64_t>(__builtin_popcountll(mk[w] | mk[w + 8]));
+      }
+      counters_.dropped_updates += lost;
+      scan_dropped_ = true;
+    } else if (slot_scan_entry_[slot] != kNone) {
+      ScanBlock& sb = scan_blocks_[slot_scan_entry_[slot]];
+      for (int w = 0; w < 8; ++w) {
+        sb.miss[w] |= mk[w];
+        sb.hit[w] |= mk[w + 8];
+      }
+    } else {
+      apply_masks(slot, mk, mk + 8);
+    }
+    for (int w = 0; w < 16; ++w) mk[w] = 0;
+    local_dirty_[gi] = 0;
+  }
+  local_used_ = 0;
+}
+
+void DynamicMap::apply_block(const ScanBlock& sb) { apply_masks(sb.slot, sb.miss, sb.hit); }
+
+void DynamicMap::apply_masks(std::uint32_t slot, const std::uint64_t* miss,
+                             const std::uint64_t* hit) {
   Voxel* v = voxels_ + std::size_t{slot} * kBlockVoxels;
   const bool session = in_session_;
   const std::uint16_t stamp = static_cast<std::uint16_t>(session_);
@@ -460,8 +714,8 @@ void DynamicMap::apply_block(const ScanBlock& sb) {
     x.log_odds = static_cast<std::int16_t>(lo);
   };
   for (std::uint32_t w = 0; w < 8; ++w) {
-    std::uint64_t hits = sb.hit[w];
-    std::uint64_t misses = sb.miss[w] & ~hits;
+    std::uint64_t hits = hit[w];
+    std::uint64_t misses = miss[w] & ~hits;
     Voxel* base = v + w * 64;
     while (hits != 0) {
       update(base[__builtin_ctzll(hits)], fixed_.hit);
@@ -503,47 +757,66 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   }
   scan_dropped_ = false;
   origin_entry_ = kNone;
+  const bool local = begin_local_scan(ka);
+  const double reach = local_reach_;
+  // A finite length in (0, max range] needs none of the checks below: the point is finite, not the
+  // origin, and its ray is not cut.
+  const float direct_limit = max_range_m < FLT_MAX ? max_range_m : FLT_MAX;
   std::uint64_t inserted = 0;
+  std::uint64_t local_rays = 0;
   for (std::size_t i = 0; i < count; ++i) {
     const Eigen::Vector3f p = point_at(i);
-    if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
-      ++counters_.rejected_non_finite;
-      continue;
-    }
     // Same float arithmetic as OctoMap's computeUpdate, so the cut at max range matches it.
     const float dx = p.x() - origin.x();
     const float dy = p.y() - origin.y();
     const float dz = p.z() - origin.z();
-    if (dx == 0.0f && dy == 0.0f && dz == 0.0f) {
-      ++counters_.rejected_zero_length;
-      continue;
-    }
     const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     Eigen::Vector3f end = p;
     bool hit = true;
-    if (!(dist <= max_range_m)) {
-      if (std::isfinite(dist)) {
-        end = Eigen::Vector3f(origin.x() + (dx / dist) * max_range_m,
-                              origin.y() + (dy / dist) * max_range_m,
-                              origin.z() + (dz / dist) * max_range_m);
-      } else {
-        // The float length overflowed (a point ~1e19 m away): cut along the ray in double, or
-        // the direction would be lost and the ray would end in its start voxel.
-        const double ddx = static_cast<double>(p.x()) - static_cast<double>(origin.x());
-        const double ddy = static_cast<double>(p.y()) - static_cast<double>(origin.y());
-        const double ddz = static_cast<double>(p.z()) - static_cast<double>(origin.z());
-        const double scale =
-            static_cast<double>(max_range_m) / std::sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
-        end = Eigen::Vector3f(static_cast<float>(static_cast<double>(origin.x()) + ddx * scale),
-                              static_cast<float>(static_cast<double>(origin.y()) + ddy * scale),
-                              static_cast<float>(static_cast<double>(origin.z()) + ddz * scale));
+    if (!(dist > 0.0f && dist <= direct_limit)) {
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
+        ++counters_.rejected_non_finite;
+        continue;
       }
-      hit = false;
+      if (dx == 0.0f && dy == 0.0f && dz == 0.0f) {
+        ++counters_.rejected_zero_length;
+        continue;
+      }
+      if (!(dist <= max_range_m)) {
+        if (std::isfinite(dist)) {
+          end = Eigen::Vector3f(origin.x() + (dx / dist) * max_range_m,
+                                origin.y() + (dy / dist) * max_range_m,
+                                origin.z() + (dz / dist) * max_range_m);
+        } else {
+          // The float length overflowed (a point ~1e19 m away): cut along the ray in double, or
+          // the direction would be lost and the ray would end in its start voxel.
+          const double ddx = static_cast<double>(p.x()) - static_cast<double>(origin.x());
+          const double ddy = static_cast<double>(p.y()) - static_cast<double>(origin.y());
+          const double ddz = static_cast<double>(p.z()) - static_cast<double>(origin.z());
+          const double scale =
+              static_cast<double>(max_range_m) / std::sqrt(ddx * ddx + ddy * ddy + ddz * ddz);
+          end = Eigen::Vector3f(static_cast<float>(static_cast<double>(origin.x()) + ddx * scale),
+                                static_cast<float>(static_cast<double>(origin.y()) + ddy * scale),
+                                static_cast<float>(static_cast<double>(origin.z()) + ddz * scale));
+        }
+        hit = false;
+      }
     }
     const double b[3] = {static_cast<double>(end.x()) * inv_res_,
                          static_cast<double>(end.y()) * inv_res_,
                          static_cast<double>(end.z()) * inv_res_};
     std::int32_t kb[3];
+    // Inside the grid (which lies inside the extent) floor() needs no range check.
+    if (local && std::fabs(b[0] - a[0]) < reach && std::fabs(b[1] - a[1]) < reach &&
+        std::fabs(b[2] - a[2]) < reach) {
+      kb[0] = VoxelRay::floor_i(b[0]);
+      kb[1] = VoxelRay::floor_i(b[1]);
+      kb[2] = VoxelRay::floor_i(b[2]);
+      trace_local(a, b, ka, kb, hit);
+      ++local_rays;
+      ++inserted;
+      continue;
+    }
     if (!scaled_to_key(b[0], kb[0]) || !scaled_to_key(b[1], kb[1]) || !scaled_to_key(b[2], kb[2])) {
       ++counters_.rejected_out_of_extent;
       continue;
@@ -551,6 +824,8 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     trace_ray(a, b, ka, kb, hit);
     ++inserted;
   }
+  if (local) flush_local();
+  counters_.local_rays += local_rays;
   flush_scan();
   counters_.points_inserted += inserted;
   ++counters_.scans_inserted;

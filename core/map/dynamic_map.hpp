@@ -41,6 +41,13 @@ struct MapConfig {
   // Direct-mapped cache of block lookups: 2^(3 * block_cache_bits) entries of 12 bytes.
   // 0 disables it (every block change then probes the index).
   std::uint32_t block_cache_bits = 4;
+  // Range of the dense per-scan grid, metres; 0 = no grid. With it, each ray whose end lies within
+  // ceil(local_range_m / res) + 1 voxels of the scan origin on every axis is marked in dense miss
+  // and hit bit masks of the blocks around the origin (no block lookups while tracing), and each
+  // touched block is applied once when the scan ends; other rays take the hashed scratch path.
+  // Same map either way. Costs 133 bytes per block of the cube of (2 * ceil(h / 8) + 1)^3 blocks,
+  // h = ceil(local_range_m / res) + 1 (W1 at 0.1 m, 6 m: 17^3 blocks, 653 KB).
+  float local_range_m = 0.0f;
 };
 
 // Counters of a map. "Rejected" points are skipped entirely (no voxel touched).
@@ -60,6 +67,7 @@ struct MapStats {
   std::uint64_t scans_inserted = 0;          // insert_scan calls that returned kOk or kCapacity
   std::uint64_t scan_flushes = 0;            // see MapConfig::scan_block_capacity
   std::uint32_t scan_blocks_peak = 0;        // most blocks one scan touched (to size the scratch)
+  std::uint64_t local_rays = 0;              // rays traced in the dense grid (local_range_m)
   std::uint32_t sessions_completed = 0;
 };
 
@@ -213,8 +221,16 @@ class DynamicMap final : public OccupancyQuery {
                  const std::int32_t kb[3], bool hit_end);
   template <bool PX, bool PY, bool PZ>
   void trace_ray_signed(const VoxelRay& ray, bool hit_end);
+  void trace_local(const double a[3], const double b[3], const std::int32_t ka[3],
+                   const std::int32_t kb[3], bool hit_end);
+  template <bool PX, bool PY, bool PZ>
+  void trace_local_signed(const double a[3], const double b[3], const std::int32_t ka[3],
+                          const std::int32_t kb[3], bool hit_end);
+  bool begin_local_scan(const std::int32_t ka[3]);
+  void flush_local();
   void flush_scan();
   void apply_block(const ScanBlock& sb);
+  void apply_masks(std::uint32_t slot, const std::uint64_t* miss, const std::uint64_t* hit);
 
   MapConfig config_{};
   FixedLogOdds fixed_{};
@@ -239,6 +255,20 @@ class DynamicMap final : public OccupancyQuery {
 
   std::uint32_t* session_blocks_ = nullptr;  // capacity = block_capacity (each block once)
   std::uint32_t session_used_ = 0;
+
+  // Dense per-scan grid (MapConfig::local_range_m): local_dim_^3 blocks of 16 words (miss[8],
+  // hit[8]), block (x, y, z) of the cube at index x + dim * (y + dim * z); the cube's first block
+  // is local_lo_ (block coordinates) during a scan. Touched blocks are flagged and listed.
+  std::uint64_t* local_masks_ = nullptr;
+  std::uint32_t* local_list_ = nullptr;
+  std::uint8_t* local_dirty_ = nullptr;
+  std::uint32_t local_dim_ = 0;         // blocks per edge, 0 = no grid
+  std::int32_t local_half_blocks_ = 0;  // blocks on each side of the origin's block
+  double local_reach_ = 0.0;            // a ray uses the grid if |b - a| < this per axis (voxels)
+  std::int32_t local_lo_[3] = {0, 0, 0};
+  std::uint32_t local_origin_ = 0;  // grid index of the origin's block
+  std::uint32_t local_used_ = 0;
+  bool local_active_ = false;  // the grid is usable for the current scan
 
   std::uint64_t* cache_keys_ = nullptr;
   std::uint32_t* cache_slots_ = nullptr;

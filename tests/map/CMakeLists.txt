@@ -8,4 +8,5 @@ revisit_add_gtest(test_map SOURCES
   test_bad_points.cpp
   test_no_allocation.cpp
   test_queries.cpp
-  test_robustness.cpp)
+  test_robustness.cpp
+  test_local_grid.cpp)

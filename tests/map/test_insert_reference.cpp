@@ -98,8 +98,11 @@ void expect_same(const DynamicMap& m, const ReferenceMap& ref) {
   EXPECT_EQ(m.stats().known_voxels, ref.log_odds().size());
 }
 
-void run_random_scans(const OccupancyParams& params, std::uint64_t seed) {
-  test::OwnedMap om(test::small_config(0.1f, params));
+void run_random_scans(const OccupancyParams& params, std::uint64_t seed,
+                      float local_range_m = 0.0f) {
+  MapConfig config = test::small_config(0.1f, params);
+  config.local_range_m = local_range_m;
+  test::OwnedMap om(config);
   ASSERT_EQ(om.init_status, Status::kOk);
   ReferenceMap ref(0.1f, om.map.fixed_log_odds());
   Rng rng(seed);
@@ -119,6 +122,11 @@ TEST(InsertScan, MatchesReferenceMapOnRandomScansDefaultPreset) {
 
 TEST(InsertScan, MatchesReferenceMapOnRandomScansFastPreset) {
   run_random_scans(OccupancyParams::fast_preset(), 22);
+}
+
+TEST(InsertScan, MatchesReferenceMapThroughTheDenseGrid) {
+  run_random_scans(OccupancyParams::default_preset(), 21, 2.0f);
+  run_random_scans(OccupancyParams::fast_preset(), 22, 2.0f);
 }
 
 TEST(InsertScan, MatchesReferenceMapWithFlatPackedPoints) {

@@ -1,0 +1,201 @@
+// The dense per-scan grid (MapConfig::local_range_m) is only a faster way to collect a scan's
+// miss/hit sets: with it, without it, and with rays split between it and the hashed scratch, the
+// map must be the same voxel for voxel (log-odds, session stamps, counters), and equal to the
+// slow reference model.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "core/common/rng.hpp"
+#include "tests/map/map_test_util.hpp"
+#include "tests/support/alloc_counter.hpp"
+#include "tests/support/reference_map.hpp"
+
+namespace revisit::map {
+namespace {
+
+MapConfig grid_config(float range_m, float res = 0.1f) {
+  MapConfig c = test::small_config(res);
+  c.local_range_m = range_m;
+  return c;
+}
+
+std::vector<Eigen::Vector3f> random_points(Rng& rng, const Eigen::Vector3f& o, int n, float reach) {
+  std::vector<Eigen::Vector3f> pts;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3f d(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
+                            rng.uniform(-1.0f, 1.0f));
+    pts.push_back(o + d * reach);
+  }
+  // Axis-aligned rays, a ray inside the origin voxel, a repeated point.
+  pts.push_back(o + Eigen::Vector3f(0.73f, 0.0f, 0.0f));
+  pts.push_back(o + Eigen::Vector3f(0.0f, -0.41f, 0.0f));
+  pts.push_back(o + Eigen::Vector3f(0.0f, 0.0f, 0.37f));
+  pts.push_back(o + Eigen::Vector3f(0.001f, 0.0f, 0.0f));
+  pts.push_back(pts.front());
+  return pts;
+}
+
+using Snapshot = std::map<std::tuple<std::int32_t, std::int32_t, std::int32_t>,
+                          std::tuple<std::int16_t, std::uint16_t, std::uint32_t>>;
+
+Snapshot snapshot(const DynamicMap& m) {
+  Snapshot s;
+  m.for_each_known_voxel([&](const VoxelKey& k, const Voxel& v) {
+    s[{k.x, k.y, k.z}] = {v.log_odds, v.last_session, v.markov};
+  });
+  return s;
+}
+
+// Scans in and out of sessions into every map and the reference; all must agree exactly.
+void run_scans(std::vector<test::OwnedMap*> maps, float res, float max_range, float reach,
+               std::uint64_t seed, const Eigen::Vector3f& centre = Eigen::Vector3f::Zero(),
+               float spread = 1.0f) {
+  revisit::test::ReferenceMap ref(res, maps[0]->map.fixed_log_odds());
+  Rng rng(seed);
+  for (int scan = 0; scan < 16; ++scan) {
+    if (scan % 4 == 1) {
+      for (test::OwnedMap* om : maps) ASSERT_EQ(om->map.begin_session(), Status::kOk);
+      ASSERT_TRUE(ref.begin_session());
+    }
+    const Eigen::Vector3f o =
+        centre + spread * Eigen::Vector3f(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
+                                          rng.uniform(-0.5f, 0.5f));
+    const std::vector<Eigen::Vector3f> pts = random_points(rng, o, 250, reach);
+    for (test::OwnedMap* om : maps) {
+      ASSERT_EQ(om->map.insert_scan(o, pts.data(), pts.size(), max_range), Status::kOk);
+    }
+    ref.insert(o, pts.data(), pts.size(), max_range);
+    if (scan % 4 == 3) {
+      for (test::OwnedMap* om : maps) ASSERT_EQ(om->map.end_session(), Status::kOk);
+      ASSERT_TRUE(ref.end_session());
+    }
+  }
+  const Snapshot first = snapshot(maps[0]->map);
+  EXPECT_EQ(ref.compare(maps[0]->map), "");
+  for (test::OwnedMap* om : maps) {
+    EXPECT_EQ(snapshot(om->map), first);
+    EXPECT_EQ(om->map.stats().known_voxels, first.size());
+    EXPECT_EQ(om->map.stats().dropped_updates, 0u);
+    EXPECT_EQ(om->map.stats().scan_flushes, 0u);
+  }
+}
+
+TEST(LocalGrid, DenseAndHashedPathsGiveIdenticalMaps) {
+  test::OwnedMap hashed(grid_config(0.0f));
+  test::OwnedMap dense(grid_config(2.0f));
+  ASSERT_EQ(dense.init_status, Status::kOk);
+  run_scans({&hashed, &dense}, 0.1f, 2.0f, 2.5f, 71);
+  EXPECT_EQ(hashed.map.stats().local_rays, 0u);
+  // Every ray is cut at 2 m, so every ray fits the grid.
+  EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
+  EXPECT_GT(dense.map.stats().local_rays, 0u);
+}
+
+TEST(LocalGrid, RaysBeyondTheGridTakeTheHashedPathWithTheSameResult) {
+  test::OwnedMap hashed(grid_config(0.0f, 0.05f));
+  test::OwnedMap split(grid_config(0.6f, 0.05f));  // most rays reach past 0.6 m
+  run_scans({&hashed, &split}, 0.05f, 1.5f, 1.4f, 72);
+  const MapStats s = split.map.stats();
+  EXPECT_GT(s.local_rays, 0u);
+  EXPECT_LT(s.local_rays, s.points_inserted);
+}
+
+TEST(LocalGrid, DenseGridMatchesReferenceWithTheFastPreset) {
+  MapConfig c = grid_config(1.5f);
+  c.params = OccupancyParams::fast_preset();
+  test::OwnedMap dense(c);
+  MapConfig h = c;
+  h.local_range_m = 0.0f;
+  test::OwnedMap hashed(h);
+  run_scans({&dense, &hashed}, 0.1f, 1.5f, 2.0f, 73);
+}
+
+TEST(LocalGrid, NearTheEdgeOfTheExtentTheHashedPathIsUsed) {
+  // At 1 cm the extent ends at key 2^20 - 1 (10.486 km). Origins 10.485 km out (keys 1,048,500
+  // +- 10): a grid reaching 51 voxels stays inside the extent and is used, one reaching 101
+  // voxels would not, so that map must trace every ray in the hashed scratch.
+  for (float sign : {1.0f, -1.0f}) {
+    test::OwnedMap fits(grid_config(0.5f, 0.01f));
+    test::OwnedMap too_big(grid_config(1.0f, 0.01f));
+    test::OwnedMap hashed(grid_config(0.0f, 0.01f));
+    run_scans({&hashed, &fits, &too_big}, 0.01f, 0.25f, 0.3f, 74,
+              Eigen::Vector3f(sign * 10485.0f, -sign * 10485.0f, sign * 10485.0f), 0.1f);
+    EXPECT_EQ(fits.map.stats().local_rays, fits.map.stats().points_inserted);
+    EXPECT_EQ(too_big.map.stats().local_rays, 0u);
+  }
+}
+
+TEST(LocalGrid, BlocksAreAllocatedInTheOrderRaysFirstEnterThem) {
+  test::OwnedMap hashed(grid_config(0.0f));
+  test::OwnedMap dense(grid_config(3.0f));
+  Rng rng(75);
+  const Eigen::Vector3f o(0.3f, -0.2f, 0.1f);
+  const std::vector<Eigen::Vector3f> pts = random_points(rng, o, 400, 2.5f);
+  ASSERT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), 3.0f), Status::kOk);
+  ASSERT_EQ(dense.map.insert_scan(o, pts.data(), pts.size(), 3.0f), Status::kOk);
+  ASSERT_EQ(hashed.map.block_count(), dense.map.block_count());
+  for (std::uint32_t i = 0; i < dense.map.block_count(); ++i) {
+    EXPECT_EQ(dense.map.block_key(i), hashed.map.block_key(i)) << i;
+  }
+}
+
+TEST(LocalGrid, FullPoolGivesCapacityAndCountsEachLostVoxelOnce) {
+  MapConfig c = grid_config(3.0f);
+  c.block_capacity = 1;
+  test::OwnedMap om(c);
+  // Voxels 1..29 on x get a miss, 30 a hit; only the origin's block (x = 0..7) fits: 7 misses
+  // land, 22 misses and the hit are lost. Twice the same ray loses each voxel once per scan.
+  const Eigen::Vector3f o = test::centre({1, 1, 1}, 0.1f);
+  const Eigen::Vector3f p[2] = {test::centre({30, 1, 1}, 0.1f), test::centre({30, 1, 1}, 0.1f)};
+  EXPECT_EQ(om.map.insert_scan(o, p, 2, 10.0f), Status::kCapacity);
+  const MapStats s = om.map.stats();
+  EXPECT_EQ(s.dropped_updates, 23u);
+  EXPECT_EQ(s.known_voxels, 7u);
+  EXPECT_EQ(s.blocks_used, 1u);
+  EXPECT_EQ(om.map.state({7, 1, 1}), VoxelState::kFree);
+  EXPECT_EQ(om.map.state({8, 1, 1}), VoxelState::kUnknown);
+  // The next scan inside the pool works as usual.
+  const Eigen::Vector3f q = test::centre({6, 1, 1}, 0.1f);
+  EXPECT_EQ(om.map.insert_scan(o, &q, 1, 10.0f), Status::kOk);
+  EXPECT_EQ(om.map.state({6, 1, 1}), VoxelState::kOccupied);
+}
+
+TEST(LocalGrid, InsertAllocatesNothing) {
+  test::OwnedMap om(grid_config(2.0f));
+  Rng rng(76);
+  const Eigen::Vector3f o(0.1f, 0.2f, 0.3f);
+  const std::vector<Eigen::Vector3f> pts = random_points(rng, o, 500, 3.0f);
+  revisit::test::AllocationScope scope;
+  ASSERT_EQ(om.map.begin_session(), Status::kOk);
+  ASSERT_EQ(om.map.insert_scan(o, pts.data(), pts.size(), 2.0f), Status::kOk);
+  ASSERT_EQ(om.map.insert_scan(o, pts.data(), pts.size(), 4.0f), Status::kOk);  // split
+  ASSERT_EQ(om.map.end_session(), Status::kOk);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_GT(om.map.stats().known_voxels, 0u);
+}
+
+TEST(LocalGrid, BadRangesAreRejected) {
+  for (float r : {-1.0f, std::nanf(""), INFINITY, 1e30f}) {
+    EXPECT_EQ(DynamicMap::required_bytes(grid_config(r)), 0u) << r;
+    std::vector<std::uint8_t> buffer(1 << 20);
+    DynamicMap m;
+    EXPECT_EQ(m.init(grid_config(r), buffer.data(), buffer.size()), Status::kInvalidArgument) << r;
+  }
+}
+
+TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
+  test::OwnedMap plain(grid_config(0.0f));
+  test::OwnedMap dense(grid_config(2.0f));
+  // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes.
+  EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, 343u * 133u);
+  EXPECT_EQ(
+      DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
+      343u * 133u);
+}
+
+}  // namespace
+}  // namespace revisit::map
