@@ -364,7 +364,14 @@ int main(int argc, char** argv) {
     om_all.push_back(om);
     mp_all.push_back(mp);
   }
-  if (!only.empty()) return 0;
+  if (!only.empty()) {  // one planner: its median rate and per-iteration median only
+    for (std::size_t i = 0; i < iteration_counts.size(); ++i) {
+      const Series& s = only == "ompl" ? om_all[i] : (only == "map" ? mp_all[i] : rv_all[i]);
+      std::printf("%s %u: %.0f it/s, median iteration %.3f us\n", only.c_str(), iteration_counts[i],
+                  median(s.rate), s.us_median.empty() ? 0.0 : median(s.us_median));
+    }
+    return 0;
+  }
 
   std::printf(
       "\nSame problem, same exact box-world collision function (rates per second of "

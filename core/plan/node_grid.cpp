@@ -12,10 +12,12 @@ namespace {
 // Clamped so that conversions stay defined for any input; init() refuses bounds where the
 // clamp could matter.
 std::int32_t cell_coord(float v, float limit) {
-  const float f = std::floor(v);
-  if (!(f > -limit)) return -static_cast<std::int32_t>(limit);
-  if (f > limit) return static_cast<std::int32_t>(limit);
-  return static_cast<std::int32_t>(f);
+  if (!(v > -limit)) return -static_cast<std::int32_t>(limit);
+  if (v > limit) return static_cast<std::int32_t>(limit);
+  // floor() by truncation (exact for |v| < 2^31; std::floor is a library call on baseline
+  // x86-64, which has no rounding instruction).
+  const std::int32_t t = static_cast<std::int32_t>(v);
+  return static_cast<float>(t) > v ? t - 1 : t;
 }
 
 float min2(float a, float b) { return a < b ? a : b; }
@@ -305,11 +307,15 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
     }
     return true;
   };
-  const std::uint64_t cells = static_cast<std::uint64_t>(hi.x >= lo.x ? hi.x - lo.x + 1 : 0) *
-                              static_cast<std::uint64_t>(hi.y >= lo.y ? hi.y - lo.y + 1 : 0) *
-                              static_cast<std::uint64_t>(hi.z >= lo.z ? hi.z - lo.z + 1 : 0);
-  // A cell visit costs about as much as scanning kScanNodesPerCell slots.
-  if (tree_->slot_count() <= cells * kScanNodesPerCell) {
+  const std::int32_t nx = hi.x >= lo.x ? hi.x - lo.x + 1 : 0;
+  const std::int32_t ny = hi.y >= lo.y ? hi.y - lo.y + 1 : 0;
+  const std::int32_t nz = hi.z >= lo.z ? hi.z - lo.z + 1 : 0;
+  const std::uint64_t cells = static_cast<std::uint64_t>(nx) * static_cast<std::uint64_t>(ny) *
+                              static_cast<std::uint64_t>(nz);
+  // A cell visit costs about as much as scanning kScanNodesPerCell slots. (A ball many cells
+  // across is scanned too, so that the per-axis gaps fit on the stack.)
+  if (tree_->slot_count() <= cells * kScanNodesPerCell || nx > kMaxAxisCells ||
+      ny > kMaxAxisCells || nz > kMaxAxisCells) {
     // One pass over whole steps; a step with no slot in range (the common case) costs one
     // compare and one test.
     const std::uint32_t n = padded(tree_->slot_count());
@@ -321,38 +327,41 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
     if (truncated != nullptr) *truncated = more;
     return count;
   }
-  // Cells in range of the ball: per x column the y range, per (x, y) the z range, from what
-  // is left of the radius (widened by a hair so that rounding never drops a cell).
-  auto span = [this](float centre, float reach, std::int32_t lo_k, std::int32_t hi_k,
-                     std::int32_t* first, std::int32_t* end) {
-    const float widen = 1.0e-3f * cell_m_;
-    const std::int32_t f = cell_coord((centre - reach - widen) * inv_cell_, kMaxCellCoord);
-    const std::int32_t l = cell_coord((centre + reach + widen) * inv_cell_, kMaxCellCoord);
-    *first = f > lo_k ? f : lo_k;
-    *end = l < hi_k ? l : hi_k;
+  // Cells in range of the ball: those whose squared gap to p (per axis, precomputed, shrunk by
+  // a hair so that rounding never drops a cell) sums to at most r2, in x, y, z order.
+  const float margin = 1.0e-3f * cell_m_;
+  auto gaps = [this, margin](float v, std::int32_t first, std::int32_t n, float* out_g2) {
+    for (std::int32_t k = 0; k < n; ++k) {
+      const float a0 = static_cast<float>(first + k) * cell_m_;
+      const float g = v < a0 ? a0 - v : (v > a0 + cell_m_ ? v - a0 - cell_m_ : 0.0f);
+      const float s = g > margin ? g - margin : 0.0f;
+      out_g2[k] = s * s;
+    }
   };
-  for (std::int32_t x = lo.x; x <= hi.x && !more; ++x) {
-    const float gx = gap2(p.x, x);
-    if (gx > r2) continue;
-    std::int32_t y0, y1;
-    span(p.y, std::sqrt(r2 - gx), lo.y, hi.y, &y0, &y1);
-    for (std::int32_t y = y0; y <= y1 && !more; ++y) {
-      const float gxy = gx + gap2(p.y, y);
+  float gx[kMaxAxisCells], gy[kMaxAxisCells], gz[kMaxAxisCells];
+  gaps(p.x, lo.x, nx, gx);
+  gaps(p.y, lo.y, ny, gy);
+  gaps(p.z, lo.z, nz, gz);
+  for (std::int32_t i = 0; i < nx && !more; ++i) {
+    const std::int32_t x = lo.x + i;
+    for (std::int32_t j = 0; j < ny && !more; ++j) {
+      const std::int32_t y = lo.y + j;
+      const float gxy = gx[i] + gy[j];
       if (gxy > r2) continue;
-      std::int32_t z0, z1;
-      span(p.z, std::sqrt(r2 - gxy), lo.z, hi.z, &z0, &z1);
       // Dense mode: the cells of one (x, y) column are consecutive buckets.
       const std::int32_t column = ((x - lo_.x) * dims_.y + (y - lo_.y)) * dims_.z - lo_.z;
-      for (std::int32_t z = z0; z <= z1 && !more; ++z) {
+      for (std::int32_t k = 0; k < nz && !more; ++k) {
+        if (gxy + gz[k] > r2) continue;
+        const std::int32_t z = lo.z + k;
         const CellKey key{static_cast<std::int16_t>(x), static_cast<std::int16_t>(y),
                           static_cast<std::int16_t>(z)};
         const std::int32_t bucket = dense_ ? column + z : bucket_of(x, y, z);
-        for (std::uint16_t k = heads_[bucket]; k != kNoBlock; k = blocks_[k].next) {
-          const Block& blk = blocks_[k];
+        for (std::uint16_t q = heads_[bucket]; q != kNoBlock; q = blocks_[q].next) {
+          const Block& blk = blocks_[q];
           if (!dense_ && !(blk.cell == key)) continue;
-          const Step s = step_d2(blk.x, blk.y, blk.z, px, py, pz);
-          const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
-          if (bits != 0 && !take(s, bits, blk.node, 0)) break;
+          const Step st = step_d2(blk.x, blk.y, blk.z, px, py, pz);
+          const std::uint32_t bits = lane_bits(st.d2[0] <= vr2, st.d2[1] <= vr2);
+          if (bits != 0 && !take(st, bits, blk.node, 0)) break;
         }
       }
     }
@@ -413,17 +422,25 @@ NodeIndex NodeGrid::nearest(const Vec3f& p) const {
     const std::uint32_t side = static_cast<std::uint32_t>(2 * ring + 1);
     const std::uint32_t ring_cells =
         ring == 0 ? 1u : side * side * side - (side - 2) * (side - 2) * (side - 2);
-    if (cells_visited + ring_cells > budget) break;  // a scan is cheaper from here
+    // A scan is cheaper from here (or the ring is too wide for the gap tables).
+    if (cells_visited + ring_cells > budget || 2 * ring + 1 > kMaxRingSide) break;
+    // Squared gaps from p to the cells at each offset, per axis (index: offset + ring).
+    float gx[kMaxRingSide], gy[kMaxRingSide], gz[kMaxRingSide];
+    for (std::int32_t d = -ring; d <= ring; ++d) {
+      gx[d + ring] = gap2(p.x, c.x + d);
+      gy[d + ring] = gap2(p.y, c.y + d);
+      gz[d + ring] = gap2(p.z, c.z + d);
+    }
     for (std::int32_t dx = -ring; dx <= ring; ++dx) {
-      const float gx = gap2(p.x, c.x + dx);
-      if (gx > best_d2) continue;
+      const float gap_x = gx[dx + ring];
+      if (gap_x > best_d2) continue;
       for (std::int32_t dy = -ring; dy <= ring; ++dy) {
-        const float gxy = gx + gap2(p.y, c.y + dy);
+        const float gxy = gap_x + gy[dy + ring];
         if (gxy > best_d2) continue;
         const bool on_shell = dx == -ring || dx == ring || dy == -ring || dy == ring;
         const std::int32_t step = on_shell ? 1 : 2 * ring;
         for (std::int32_t dz = -ring; dz <= ring; dz += step) {
-          if (gxy + gap2(p.z, c.z + dz) > best_d2) continue;  // cannot hold a closer node
+          if (gxy + gz[dz + ring] > best_d2) continue;  // cannot hold a closer node
           const std::int32_t bucket = bucket_of(c.x + dx, c.y + dy, c.z + dz);
           if (bucket < 0) continue;
           const CellKey key{static_cast<std::int16_t>(c.x + dx),
