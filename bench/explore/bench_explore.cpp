@@ -112,6 +112,7 @@ int main(int argc, char** argv) {
   plan::MapEdgeChecker checker;
   if (checker.init(cc, dmap.get()) != Status::kOk) return 1;
   explore::DynamicMapSource source(dmap.get());
+  checker.set_block_source(&source);
   explore::Explorer explorer;
   const Status s = explorer.init(cfg.explorer, 0.1f, arena, &checker, &source);
   if (s != Status::kOk) {

@@ -1,6 +1,7 @@
 #pragma once
 #include <cstdint>
 
+#include "core/map/block_source.hpp"
 #include "core/map/dynamic_map.hpp"
 #include "core/map/map_types.hpp"
 #include "core/map/voxel.hpp"
@@ -10,12 +11,9 @@ namespace revisit::explore {
 // Read-only, block-granular view of a voxel map for the gain evaluator: one virtual call per
 // 8x8x8 block a ray enters, then plain array reads inside the block. The dynamic map adapts
 // through DynamicMapSource; tests hand-build blocks behind the same interface.
-class VoxelSource {
+class VoxelSource : public map::BlockSource {
  public:
   virtual float resolution_m() const = 0;
-  // The 512 raw voxels of block `block` (block coordinates = voxel key >> 3), indexed by
-  // map::local_index(); nullptr when the block holds no observation (every voxel unknown).
-  virtual const map::Voxel* block(const map::VoxelKey& block) const = 0;
   // The open session (voxels stamped with it were observed in it), or 0 outside a session.
   virtual std::uint32_t open_session() const = 0;
   // The session the map counts "sessions since last seen" from (the open or last one).

@@ -131,12 +131,37 @@ Status MapEdgeChecker::set_map(const map::OccupancyQuery* map) {
   const float res = map->resolution_m();
   if (!(res > 0.0f) || !std::isfinite(res)) return Status::kInvalidArgument;
   map_ = map;
+  blocks_ = nullptr;
   res_m_ = res;
   margin_m_ = config_.margin_m >= 0.0f ? config_.margin_m : 0.01f * res;
   enum_radius_m_ = config_.body.bounding_radius_m() + margin_m_;
   skip_dist_m_ = enum_radius_m_ + 0.5f * std::sqrt(3.0f) * res;
   sure_dist_m_ = config_.body.inscribed_radius_m();
   return Status::kOk;
+}
+
+const map::Voxel* MapEdgeChecker::block_at(std::int32_t bx, std::int32_t by, std::int32_t bz) {
+  const std::uint32_t h =
+      (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
+       static_cast<std::uint32_t>(bz) * 83492791u) &
+      (kBlockCacheSize - 1u);
+  BlockCacheEntry& e = block_cache_[h];
+  if (e.generation != generation_ || e.x != bx || e.y != by || e.z != bz) {
+    e.generation = generation_;
+    e.x = bx;
+    e.y = by;
+    e.z = bz;
+    e.voxels = blocks_->block(map::VoxelKey{bx, by, bz});
+    ++stats_.block_lookups;
+  }
+  return e.voxels;
+}
+
+map::VoxelState MapEdgeChecker::state_at(const map::VoxelKey& key) {
+  if (blocks_ == nullptr) return map_->state(key);
+  const map::Voxel* voxels = block_at(key.x >> 3, key.y >> 3, key.z >> 3);
+  if (voxels == nullptr) return map::VoxelState::kUnknown;
+  return map::state_of(voxels[(key.x & 7) | ((key.y & 7) << 3) | ((key.z & 7) << 6)]);
 }
 
 bool MapEdgeChecker::voxel_hits(const Vec3f& a, const Vec3f& b, const map::VoxelKey& key) {
@@ -179,6 +204,10 @@ bool MapEdgeChecker::voxel_hits(const Vec3f& a, const Vec3f& b, const map::Voxel
 
 bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
   ++stats_.edges_checked;
+  if (++generation_ == 0) {  // wrapped: forget every entry explicitly
+    for (BlockCacheEntry& e : block_cache_) e.generation = 0;
+    generation_ = 1;
+  }
   if (map_ == nullptr || !is_finite(a) || !is_finite(b) || !config_.bounds.contains(a) ||
       !config_.bounds.contains(b)) {
     ++stats_.edges_out_of_bounds;
@@ -212,7 +241,7 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
       if (key == last) continue;
       last = key;
       ++stats_.voxels_visited;
-      if (blocked(map_->state(key)) && voxel_hits(a, b, key)) {
+      if (blocked(state_at(key)) && voxel_hits(a, b, key)) {
         ++stats_.edges_blocked;
         return false;
       }
@@ -236,6 +265,9 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
       const float za = a.z + d.z * t0, zb = a.z + d.z * t1;
       const std::int32_t z_lo = floor_index((za < zb ? za : zb) - r, inv_res);
       const std::int32_t z_hi = floor_index((za > zb ? za : zb) + r, inv_res);
+      // With a block source, a column reads its block once per 8 voxels (same states).
+      const map::Voxel* column_block = nullptr;
+      const std::int32_t column_offset = (ix & 7) | ((iy & 7) << 3);
       for (std::int32_t iz = z_lo; iz <= z_hi; ++iz) {
         if (++visited > config_.max_voxels_per_edge) {
           stats_.voxels_visited += visited - 1;
@@ -244,7 +276,18 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
           return false;
         }
         const map::VoxelKey key{ix, iy, iz};
-        if (!blocked(map_->state(key))) continue;
+        map::VoxelState state;
+        if (blocks_ != nullptr) {
+          if (iz == z_lo || (iz & 7) == 0) {
+            column_block = block_at(ix >> 3, iy >> 3, iz >> 3);
+          }
+          state = column_block == nullptr
+                      ? map::VoxelState::kUnknown
+                      : map::state_of(column_block[column_offset | ((iz & 7) << 6)]);
+        } else {
+          state = map_->state(key);
+        }
+        if (!blocked(state)) continue;
         if (voxel_hits(a, b, key)) {
           stats_.voxels_visited += visited;
           ++stats_.edges_blocked;

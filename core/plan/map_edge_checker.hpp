@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "core/common/status.hpp"
+#include "core/map/block_source.hpp"
 #include "core/map/map_types.hpp"
 #include "core/plan/body_config.hpp"
 #include "core/plan/edge_checker.hpp"
@@ -31,6 +32,7 @@ struct MapCheckerStats {
   std::uint64_t voxels_visited = 0;       // state() look-ups
   std::uint64_t voxels_sure_hit = 0;      // blocked voxel centre inside the swept body
   std::uint64_t gjk_calls = 0;
+  std::uint64_t block_lookups = 0;  // BlockSource::block() calls (with a block source)
 };
 
 // Checks the swept robot body along an edge against the occupied (and, unless traversable,
@@ -43,8 +45,13 @@ class MapEdgeChecker final : public EdgeChecker {
  public:
   // kInvalidArgument for a bad body, bounds or margin, or a null map / non-positive resolution.
   Status init(const MapCheckerConfig& config, const map::OccupancyQuery* map);
-  // Swaps the map (same resolution rules); kInvalidArgument keeps the old one.
+  // Swaps the map (same resolution rules); kInvalidArgument keeps the old one. Forgets any
+  // block source.
   Status set_map(const map::OccupancyQuery* map);
+  // Optional faster reads of the same map: voxel states come from its blocks (one look-up per
+  // block an edge's swept body touches instead of one per voxel). Verdicts are unchanged; the
+  // source must describe the map given to init()/set_map(). nullptr goes back to state().
+  void set_block_source(const map::BlockSource* blocks) { blocks_ = blocks; }
 
   bool edge_free(const Vec3f& from, const Vec3f& to) override;
 
@@ -59,6 +66,22 @@ class MapEdgeChecker final : public EdgeChecker {
            (s == map::VoxelState::kUnknown && !config_.unknown_traversable);
   }
   bool voxel_hits(const Vec3f& a, const Vec3f& b, const map::VoxelKey& key);
+  // state() of `key`, through the block source's cache when there is one.
+  map::VoxelState state_at(const map::VoxelKey& key);
+  // The block source's block (bx, by, bz) through the per-call cache.
+  const map::Voxel* block_at(std::int32_t bx, std::int32_t by, std::int32_t bz);
+
+  // Block pointers looked up during the current edge_free() call (the map may change between
+  // calls, so entries are stamped with the call's generation).
+  struct BlockCacheEntry {
+    std::int32_t x = 0, y = 0, z = 0;
+    std::uint32_t generation = 0;
+    const map::Voxel* voxels = nullptr;
+  };
+  static constexpr std::uint32_t kBlockCacheSize = 64;
+  const map::BlockSource* blocks_ = nullptr;
+  BlockCacheEntry block_cache_[kBlockCacheSize];
+  std::uint32_t generation_ = 0;
 
   MapCheckerConfig config_;
   const map::OccupancyQuery* map_ = nullptr;

@@ -261,6 +261,7 @@ Status run(const ScenarioConfig& c, void* memory, std::size_t bytes, LineSink& o
   static explore::DynamicMapSource source;
   static explore::Explorer explorer;
   source.set_map(&map);
+  checker.set_block_source(&source);
   s = c.use_explorer
           ? explorer.init(scenario_explorer_config(c), map.resolution_m(), arena, &checker, &source)
           : planner.init(scenario_planner_config(), arena, &checker);

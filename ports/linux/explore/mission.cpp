@@ -89,6 +89,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     *error = "edge checker init failed";
     return false;
   }
+  checker->set_block_source(&source);
   auto explorer = std::make_unique<explore::Explorer>();
   Status s = explorer->init(cfg.explorer, cfg.map.resolution_m, arena, checker.get(), &source);
   if (s != Status::kOk) {
