@@ -91,8 +91,8 @@ class NodeGrid {
 
   // Cost model for choosing between cells and a scan (measured on x86-64; only speed depends
   // on them, never results): one cell visit ~ this many slot distances.
-  static constexpr std::uint32_t kScanNodesPerCell = 8;
-  static constexpr std::uint32_t kScanNearestSlots = 128;
+  static constexpr std::uint32_t kScanNodesPerCell = 16;
+  static constexpr std::uint32_t kScanNearestSlots = 256;
   static constexpr std::int32_t kMaxAxisCells = 32;  // within(): wider balls are scanned
   static constexpr std::int32_t kMaxRingSide = 63;   // nearest(): wider rings end in a scan
 

@@ -180,8 +180,27 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
   const bool to_goal = goal != nullptr && rng.uniform01() < goal_bias;
   const Vec3f s = to_goal ? *goal : sample(box, rng);
 
+  // Neighbours of the sample first: when some node lies within the connection radius of it,
+  // the nearest node is among them (the exact nearest, same tie rule as NodeGrid::nearest),
+  // and when the sample is not steered they are also the neighbours of the added node, so
+  // one radius query usually does the work of a nearest and a radius query.
+  const float radius = config_.connection_radius_m;
+  bool truncated = false;
+  std::uint32_t n = grid_.within(s, radius, nb_, nb_dist_, config_.max_neighbours, &truncated);
+  NodeIndex nearest = kNoNode;
+  if (n != 0 && !truncated) {
+    std::uint32_t best = 0;
+    for (std::uint32_t k = 1; k < n; ++k) {
+      if (nb_dist_[k] < nb_dist_[best] || (nb_dist_[k] == nb_dist_[best] && nb_[k] < nb_[best])) {
+        best = k;
+      }
+    }
+    nearest = nb_[best];
+  } else {
+    nearest = grid_.nearest(s);
+  }
+
   // Steer from the nearest node.
-  const NodeIndex nearest = grid_.nearest(s);
   const Vec3f from = tree_.node(nearest).position;
   const Vec3f dir = s - from;
   const float d = norm(dir);
@@ -196,10 +215,11 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
     return Status::kOk;
   }
 
-  // Neighbours within the radius; the nearest is always a candidate (its edge is known free).
-  bool truncated = false;
-  std::uint32_t n = grid_.within(x, config_.connection_radius_m, nb_, nb_dist_,
-                                 config_.max_neighbours, &truncated);
+  // Neighbours within the radius (those of the sample if it was not moved); the nearest is
+  // always a candidate (its edge is known free).
+  if (!(x == s)) {
+    n = grid_.within(x, radius, nb_, nb_dist_, config_.max_neighbours, &truncated);
+  }
   if (truncated) ++stats_.neighbours_truncated;
   // One pass: edge lengths, costs through each neighbour, states and the cheapest candidate
   // (cost, ties by index: a strict order over distinct nodes, so the pass order is irrelevant).
