@@ -125,6 +125,28 @@ int main(int argc, char** argv) {
                                 {3.5f, 0.0f, 1.1f},
                                 {0.0f, 3.5f, 1.2f},
                                 {-1.0f, -1.0f, 1.0f}};
+  // The drone has flown to each start, so the space its body occupies is known free (the mission's
+  // session controller clears a 0.8 m sphere; dense rays here leave no gap): without this no edge leaves the root.
+  for (const plan::Vec3f& p : starts) {
+    std::vector<float> pts;
+    Rng dirs(7);
+    for (int k = 0; k < 6000; ++k) {
+      float d[3];
+      float n2 = 0.0f;
+      do {
+        n2 = 0.0f;
+        for (float& c : d) {
+          c = dirs.uniform(-1.0f, 1.0f);
+          n2 += c * c;
+        }
+      } while (n2 > 1.0f || n2 < 1e-4f);
+      const float k_m = 1.6f / std::sqrt(n2);
+      pts.insert(pts.end(), {p.x + d[0] * k_m, p.y + d[1] * k_m, p.z + d[2] * k_m});
+    }
+    const float o[3] = {p.x, p.y, p.z};
+    dmap->insert_scan(o, pts.data(), pts.size() / 3, 0.8f);
+  }
+
   Rng rng(42);
   std::vector<double> ms, gain_us;
   std::uint64_t nodes = 0, evaluations = 0;
@@ -136,6 +158,12 @@ int main(int argc, char** argv) {
     explorer.replan(starts[i % 5], 0.0f, rng, &r);
     const auto t1 = Clock::now();
     ms.push_back(ms_between(t0, t1));
+    if (i < 5) {
+      const plan::Vec3f q = starts[i % 5];
+      std::printf("replan %d from start %d: %u nodes, %.1f ms; short edge free %d, state %d\n", i, i % 5,
+                  r.nodes, ms.back(), int(checker.edge_free(q, q + plan::Vec3f{0.05f, 0.0f, 0.0f})),
+                  int(dmap->state(map::VoxelKey{int(std::floor(q.x * 10)), int(std::floor(q.y * 10)), int(std::floor(q.z * 10))})));
+    }
     nodes += r.nodes;
     evaluations += r.gains_evaluated;
   }

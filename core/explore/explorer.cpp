@@ -103,6 +103,7 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
 
   // Gains of every node on the current map (the kept branch too: the map changed under it).
   const plan::NodeTree& tree = planner_.tree();
+  gain_.hold_blocks(true);  // the map does not change during the loop
   for (std::uint32_t s = 0; s < tree.slot_count(); ++s) {
     const plan::NodeIndex i = static_cast<plan::NodeIndex>(s);
     if (!tree.live(i)) continue;
@@ -119,6 +120,7 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
     planner_.set_gain(i, g);
     planner_.set_yaw(i, yaw);
   }
+  gain_.hold_blocks(false);
   stats_.gains_evaluated += out->gains_evaluated;
   score_tree(out);
   out->nodes = tree.size();

@@ -164,6 +164,18 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   return Status::kOk;
 }
 
+void GainEvaluator::forget_blocks() {
+  if (++generation_ == 0) {  // wrapped: forget every entry explicitly
+    for (BlockCacheEntry& e : block_cache_) e.generation = 0;
+    generation_ = 1;
+  }
+}
+
+void GainEvaluator::hold_blocks(bool hold) {
+  forget_blocks();
+  hold_blocks_ = hold;
+}
+
 float GainEvaluator::sigmoid(std::uint32_t sessions_since_seen) const {
   return sigma_table_[sessions_since_seen < kSigmaEntries ? sessions_since_seen
                                                           : kSigmaEntries - 1u];
@@ -198,10 +210,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   }
   open_session_ = map.open_session();
   current_session_ = map.current_session();
-  if (++generation_ == 0) {  // wrapped: forget every entry explicitly
-    for (BlockCacheEntry& e : block_cache_) e.generation = 0;
-    generation_ = 1;
-  }
+  if (!hold_blocks_) forget_blocks();
   std::memset(near_bits_, 0, 2 * near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
 

@@ -81,6 +81,10 @@ class GainEvaluator {
   // kInvalidArgument if the map's resolution differs from init's; kNotInitialised.
   Status evaluate(const VoxelSource& map, const plan::Vec3f& position, GainResult* out);
 
+  // While held, block look-ups are kept from one evaluation to the next: only for a batch of
+  // evaluations on a map that does not change in between (one replan). Releasing forgets them.
+  void hold_blocks(bool hold);
+
   // Per-bin gains of the last evaluation (yaw_bins values; bin b covers yaws
   // [b, b+1) * 2pi / yaw_bins).
   const float* bin_gains() const { return bins_; }
@@ -102,6 +106,7 @@ class GainEvaluator {
   static bool layout(const GainConfig& config, float resolution_m, Layout* out);
   float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                  const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
+  void forget_blocks();
   const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
                                  std::int32_t bz);
 
@@ -130,9 +135,10 @@ class GainEvaluator {
     std::uint32_t generation = 0;
     const map::Voxel* voxels = nullptr;
   };
-  static constexpr std::uint32_t kBlockCacheSize = 512;
+  static constexpr std::uint32_t kBlockCacheSize = 1024;
   BlockCacheEntry block_cache_[kBlockCacheSize];
   std::uint32_t generation_ = 0;
+  bool hold_blocks_ = false;
   std::uint32_t open_session_ = 0;
   std::uint32_t current_session_ = 0;
   const map::Voxel* origin_block_ = nullptr;
