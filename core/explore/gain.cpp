@@ -320,41 +320,31 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   std::uint8_t* const seen_bits = near_bits_;
   std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
   float sum = 0.0f;
-  float ring[kMaxInflation];
-  std::uint32_t ring_idx[kMaxInflation];
-  std::uint32_t ring_head = 0;
-  std::uint32_t ring_count = 0;
-  auto commit = [&](float value, std::uint32_t idx) {
-    if (value == 0.0f) return;
+  // Nonzero dynamic terms of free voxels wait here until the ray has gone `inflation` more
+  // steps without meeting an occupied voxel (step numbers are the voxel counter n).
+  constexpr std::uint32_t kPendingMask = 2u * kMaxInflation - 1u;
+  float pending_value[2 * kMaxInflation];
+  std::uint32_t pending_idx[2 * kMaxInflation];
+  std::uint32_t pending_step[2 * kMaxInflation];
+  std::uint32_t pending_head = 0;
+  std::uint32_t pending_count = 0;
+  auto commit_oldest = [&]() {
+    const std::uint32_t idx = pending_idx[pending_head];
+    bool fresh = true;
     if (idx != kFarVoxel) {
       const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
-      if ((dyn_bits[idx >> 3] & mask) != 0) return;
+      fresh = (dyn_bits[idx >> 3] & mask) == 0;
       dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] | mask);
     }
-    sum += value;
+    if (fresh) sum += pending_value[pending_head];
+    pending_head = (pending_head + 1u) & kPendingMask;
+    --pending_count;
   };
   const map::Voxel* block = origin_block_;
   std::int32_t near_idx = near_origin_index_;
   bool near = true;
   std::uint32_t n = 0;
   float t = 0.0f;
-  bool hit = false;
-  // Free or unknown step: its dynamic term waits until the ray has gone `inflation` more steps
-  // without meeting an occupied voxel.
-  auto defer_dynamic = [&](float dynamic, std::uint32_t idx) {
-    if (inflation == 0u) {
-      commit(dynamic, idx);
-    } else if (ring_count < inflation) {
-      ring[ring_count] = dynamic;
-      ring_idx[ring_count] = idx;
-      ++ring_count;
-    } else {
-      commit(ring[ring_head], ring_idx[ring_head]);
-      ring[ring_head] = dynamic;
-      ring_idx[ring_head] = idx;
-      if (++ring_head == inflation) ring_head = 0;
-    }
-  };
   while (t < t_end) {
     if (near && !(t < near_t)) near = false;  // t only grows: nothing is shared from here on
     if (block == nullptr && !near) {
@@ -373,11 +363,11 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       } while (!wrapped && t < t_end);
       n += k;
       if (unknown_on) sum += w_unknown * static_cast<float>(k);
-      for (std::uint32_t j = 0; j < k && j < inflation; ++j) defer_dynamic(0.0f, kFarVoxel);
       if (wrapped && t < t_end) block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
       continue;
     }
     ++n;
+    while (pending_count != 0u && pending_step[pending_head] + inflation < n) commit_oldest();
     bool counted = true;
     std::uint32_t idx = kFarVoxel;
     if (near) {
@@ -389,7 +379,6 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
         seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen_bits[idx >> 3] | mask);
       }
     }
-    float dynamic = 0.0f;  // this step's free-space dynamic term (subject to inflation)
     if (block == nullptr) {
       if (counted && unknown_on) sum += w_unknown;
     } else {
@@ -397,9 +386,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       if (v.log_odds == map::kUnknownLogOdds) {
         if (counted && unknown_on) sum += w_unknown;
       } else {
-        const bool seen_now = open != 0u && v.last_session == open;
         const bool occupied = v.log_odds >= 0;
-        if (!seen_now) {
+        if (open == 0u || v.last_session != open) {  // not yet seen in the open session
           if (counted && revisit_on) {
             const std::uint32_t since = current - v.last_session;
             sum += w_rev * sigma_table_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
@@ -410,17 +398,23 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
                 sum += w_dyn * static_cast<float>(map::n_of(v) + 1u) * recip_[map::n_occ(v)];
               }
             } else {
-              dynamic = w_dyn_free * static_cast<float>(map::n_fo(v) + 1u) * recip_[map::n_free(v)];
+              const float dynamic =
+                  w_dyn_free * static_cast<float>(map::n_fo(v) + 1u) * recip_[map::n_free(v)];
+              const std::uint32_t slot = (pending_head + pending_count) & kPendingMask;
+              pending_value[slot] = dynamic;
+              pending_idx[slot] = idx;
+              pending_step[slot] = n;
+              ++pending_count;
             }
           }
         }
         if (occupied) {
-          hit = true;
+          // Free voxels within `inflation` steps before it carry no dynamic term.
+          pending_count = 0;
           break;
         }
       }
     }
-    defer_dynamic(dynamic, idx);
     int axis = t_max[0] < t_max[1] ? 0 : 1;
     if (t_max[2] < t_max[axis]) axis = 2;
     t = t_max[axis];
@@ -431,13 +425,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
     }
   }
-  if (!hit) {
-    // Oldest first (the ring is full and starts at ring_head, or partly full from slot 0).
-    for (std::uint32_t i = 0, slot = ring_head; i < ring_count; ++i) {
-      commit(ring[slot], ring_idx[slot]);
-      if (++slot == ring_count) slot = 0;
-    }
-  }
+  while (pending_count != 0u) commit_oldest();
   *steps += n;
   return sum;
 }
