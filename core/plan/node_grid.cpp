@@ -76,6 +76,15 @@ Step step_d2(const float* x, const float* y, const float* z, F4 px, F4 py, F4 pz
   return {{ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz}};
 }
 
+// The hit with the smallest squared distance, ties to the lowest index (nearest()'s rule).
+NodeIndex closest_hit(const NodeIndex* nodes, const float* d2, std::uint32_t n) {
+  std::uint32_t best = 0;
+  for (std::uint32_t k = 1; k < n; ++k) {
+    if (d2[k] < d2[best] || (d2[k] == d2[best] && nodes[k] < nodes[best])) best = k;
+  }
+  return nodes[best];
+}
+
 }  // namespace
 
 bool NodeGrid::arguments_valid(std::uint32_t bucket_count, float cell_m, const Aabb& bounds) {
@@ -164,7 +173,7 @@ void NodeGrid::clear() {
   free_blocks_ = kNoBlock;
 }
 
-NodeGrid::Cell NodeGrid::cell_of(const Vec3f& p) const {
+inline NodeGrid::Cell NodeGrid::cell_of(const Vec3f& p) const {
   return {cell_coord(p.x * inv_cell_, kMaxCellCoord), cell_coord(p.y * inv_cell_, kMaxCellCoord),
           cell_coord(p.z * inv_cell_, kMaxCellCoord)};
 }
@@ -281,7 +290,7 @@ float NodeGrid::gap2(float v, std::int32_t k) const {
 }
 
 std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
-                               std::uint32_t capacity, bool* truncated) const {
+                               std::uint32_t capacity, bool* truncated, NodeIndex* nearest) const {
   const float r2 = radius_m * radius_m;
   // Cells outside those of the bounds are empty.
   const Cell a = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
@@ -318,13 +327,32 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
       ny > kMaxAxisCells || nz > kMaxAxisCells) {
     // One pass over whole steps; a step with no slot in range (the common case) costs one
     // compare and one test.
+    // The smallest distance is tracked along (per lane), so that when no slot is in range
+    // the nearest node costs only a search for the first slot at that distance.
     const std::uint32_t n = padded(tree_->slot_count());
+    F4 least[2] = {splat4(INFINITY), splat4(INFINITY)};
     for (std::uint32_t i = 0; i < n; i += kStep) {
       const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
+      least[0] = select4(s.d2[0] < least[0], s.d2[0], least[0]);
+      least[1] = select4(s.d2[1] < least[1], s.d2[1], least[1]);
       const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
       if (bits != 0 && !take(s, bits, nullptr, i)) break;
     }
     if (truncated != nullptr) *truncated = more;
+    if (nearest != nullptr) {
+      if (count != 0 && !more && out_d2 != nullptr) {
+        *nearest = closest_hit(out, out_d2, count);
+      } else if (count == 0) {
+        float m = INFINITY;
+        for (std::uint32_t k = 0; k < kLanes; ++k) {
+          m = least[0][k] < m ? least[0][k] : m;
+          m = least[1][k] < m ? least[1][k] : m;
+        }
+        *nearest = m < INFINITY ? first_slot_at(p, m) : kNoNode;
+      } else {
+        *nearest = this->nearest(p);  // the scan stopped early
+      }
+    }
     return count;
   }
   // Cells in range of the ball: those whose squared gap to p (per axis, precomputed, shrunk by
@@ -367,7 +395,22 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
     }
   }
   if (truncated != nullptr) *truncated = more;
+  if (nearest != nullptr) {
+    *nearest = count != 0 && !more && out_d2 != nullptr ? closest_hit(out, out_d2, count)
+                                                        : this->nearest(p);
+  }
   return count;
+}
+
+NodeIndex NodeGrid::first_slot_at(const Vec3f& p, float d2) const {
+  const std::uint32_t n = padded(tree_->slot_count());
+  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), v = splat4(d2);
+  for (std::uint32_t i = 0; i < n; i += kStep) {
+    const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
+    const std::uint32_t bits = lane_bits(s.d2[0] == v, s.d2[1] == v);
+    if (bits != 0) return static_cast<NodeIndex>(i + lowest_bit(bits));
+  }
+  return kNoNode;
 }
 
 NodeIndex NodeGrid::nearest_by_scan(const Vec3f& p) const {

@@ -41,9 +41,12 @@ class NodeGrid {
 
   // Live nodes within radius_m of p (distance <= radius_m), in cell order, with their squared
   // distances in out_d2 (if given). Keeps at most `capacity`; *truncated (if given) tells
-  // whether more were in range. Visits the cells that intersect the ball.
+  // whether more were in range. Visits the cells that intersect the ball. *nearest (if given)
+  // receives what nearest(p) would return: the closest hit when all hits fit (then nothing
+  // more is searched), otherwise it is found along (scans) or by nearest() afterwards.
   std::uint32_t within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
-                       std::uint32_t capacity, bool* truncated = nullptr) const;
+                       std::uint32_t capacity, bool* truncated = nullptr,
+                       NodeIndex* nearest = nullptr) const;
   // The live node nearest to p (ties: lowest index), kNoNode for an empty tree. Searches rings
   // of cells outward, skipping cells farther than the best so far, while that is cheaper than
   // a scan over all nodes, then scans: bounded by O(tree slots) either way.
@@ -79,7 +82,7 @@ class NodeGrid {
   static std::uint32_t blocks_needed(std::uint32_t node_capacity, float cell_m, const Aabb& bounds);
   static bool arguments_valid(std::uint32_t bucket_count, float cell_m, const Aabb& bounds);
 
-  Cell cell_of(const Vec3f& p) const;
+  inline Cell cell_of(const Vec3f& p) const;
   // Bucket of a cell, or -1 for a cell outside the dense extent (it holds no nodes).
   std::int32_t bucket_of(std::int32_t x, std::int32_t y, std::int32_t z) const;
   std::int32_t bucket_of(const CellKey& k) const { return bucket_of(k.x, k.y, k.z); }
@@ -88,6 +91,8 @@ class NodeGrid {
   std::uint16_t first_block(std::int32_t bucket, const CellKey& key, std::uint16_t* before) const;
   float gap2(float v, std::int32_t k) const;
   NodeIndex nearest_by_scan(const Vec3f& p) const;
+  // The lowest slot whose squared distance to p is exactly d2 (kNoNode if none).
+  NodeIndex first_slot_at(const Vec3f& p, float d2) const;
 
   // Cost model for choosing between cells and a scan (measured on x86-64; only speed depends
   // on them, never results): one cell visit ~ this many slot distances.

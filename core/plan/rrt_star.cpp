@@ -186,19 +186,9 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
   // one radius query usually does the work of a nearest and a radius query.
   const float radius = config_.connection_radius_m;
   bool truncated = false;
-  std::uint32_t n = grid_.within(s, radius, nb_, nb_dist_, config_.max_neighbours, &truncated);
   NodeIndex nearest = kNoNode;
-  if (n != 0 && !truncated) {
-    std::uint32_t best = 0;
-    for (std::uint32_t k = 1; k < n; ++k) {
-      if (nb_dist_[k] < nb_dist_[best] || (nb_dist_[k] == nb_dist_[best] && nb_[k] < nb_[best])) {
-        best = k;
-      }
-    }
-    nearest = nb_[best];
-  } else {
-    nearest = grid_.nearest(s);
-  }
+  std::uint32_t n =
+      grid_.within(s, radius, nb_, nb_dist_, config_.max_neighbours, &truncated, &nearest);
 
   // Steer from the nearest node.
   const Vec3f from = tree_.node(nearest).position;
