@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -48,6 +49,15 @@ std::uint32_t padded(std::uint32_t n) { return (n + kStep - 1) / kStep * kStep; 
 
 F4 select4(I4 mask, F4 a, F4 b) {
   return reinterpret_cast<F4>((mask & reinterpret_cast<I4>(a)) | (~mask & reinterpret_cast<I4>(b)));
+}
+
+// Lane-wise a < b ? a : b (exactly minps's rule, so both paths give the same bits).
+F4 min4(F4 a, F4 b) {
+#if defined(__SSE2__)
+  return reinterpret_cast<F4>(_mm_min_ps(reinterpret_cast<__m128>(a), reinterpret_cast<__m128>(b)));
+#else
+  return select4(a < b, a, b);
+#endif
 }
 
 // Lane k of a step (a: lanes 0-3, b: lanes 4-7) as bit k.
@@ -331,12 +341,21 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
     // the nearest node costs only a search for the first slot at that distance.
     const std::uint32_t n = padded(tree_->slot_count());
     F4 least[2] = {splat4(INFINITY), splat4(INFINITY)};
-    for (std::uint32_t i = 0; i < n; i += kStep) {
-      const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
-      least[0] = select4(s.d2[0] < least[0], s.d2[0], least[0]);
-      least[1] = select4(s.d2[1] < least[1], s.d2[1], least[1]);
-      const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
-      if (bits != 0 && !take(s, bits, nullptr, i)) break;
+    auto scan = [&](auto track_least) {
+      for (std::uint32_t i = 0; i < n; i += kStep) {
+        const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
+        if constexpr (decltype(track_least)::value) {
+          least[0] = min4(s.d2[0], least[0]);
+          least[1] = min4(s.d2[1], least[1]);
+        }
+        const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
+        if (bits != 0 && !take(s, bits, nullptr, i)) break;
+      }
+    };
+    if (nearest != nullptr) {
+      scan(std::true_type{});
+    } else {
+      scan(std::false_type{});
     }
     if (truncated != nullptr) *truncated = more;
     if (nearest != nullptr) {
