@@ -759,6 +759,10 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   origin_entry_ = kNone;
   const bool local = begin_local_scan(ka);
   const double reach = local_reach_;
+  // An uncut ray is no longer than max range; with max range <= local_range_m its end voxel is
+  // then at most ceil(local_range_m / res) voxels from the origin's per axis: float rounding of
+  // the length and of dx, dy, dz (relative 1e-6 at most) stays far below the grid's 1-voxel margin.
+  const bool uncut_fit = local && max_range_m <= config_.local_range_m;
   // A finite length in (0, max range] needs none of the checks below: the point is finite, not the
   // origin, and its ray is not cut.
   const float direct_limit = max_range_m < FLT_MAX ? max_range_m : FLT_MAX;
@@ -773,7 +777,8 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     const float dist = std::sqrt(dx * dx + dy * dy + dz * dz);
     Eigen::Vector3f end = p;
     bool hit = true;
-    if (!(dist > 0.0f && dist <= direct_limit)) {
+    const bool direct = dist > 0.0f && dist <= direct_limit;
+    if (!direct) {
       if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
         ++counters_.rejected_non_finite;
         continue;
@@ -807,8 +812,9 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
                          static_cast<double>(end.z()) * inv_res_};
     std::int32_t kb[3];
     // Inside the grid (which lies inside the extent) floor() needs no range check.
-    if (local && std::fabs(b[0] - a[0]) < reach && std::fabs(b[1] - a[1]) < reach &&
-        std::fabs(b[2] - a[2]) < reach) {
+    if ((direct && uncut_fit) ||
+        (local && std::fabs(b[0] - a[0]) < reach && std::fabs(b[1] - a[1]) < reach &&
+         std::fabs(b[2] - a[2]) < reach)) {
       kb[0] = VoxelRay::floor_i(b[0]);
       kb[1] = VoxelRay::floor_i(b[1]);
       kb[2] = VoxelRay::floor_i(b[2]);
