@@ -129,6 +129,38 @@ TEST(LocalGrid, NearTheEdgeOfTheExtentTheHashedPathIsUsed) {
   }
 }
 
+TEST(LocalGrid, RaysOfExactlyTheGridRangeStayInsideIt) {
+  // Uncut rays skip the per-axis test when max range <= local_range_m; points at exactly that
+  // range (float rounding either side), from fractional origins, near and far from the origin of
+  // coordinates, must still land in the grid: compare with the hashed path voxel for voxel.
+  for (const float res : {0.1f, 0.05f, 0.01f}) {
+    for (const float far : {0.0f, 1000.0f, -4000.0f}) {
+      const float range = 8 * res + 0.37f * res;  // a little over one block
+      MapConfig c = grid_config(range, res);
+      MapConfig h = grid_config(0.0f, res);
+      test::OwnedMap dense(c);
+      test::OwnedMap hashed(h);
+      Rng rng(77);
+      for (int scan = 0; scan < 8; ++scan) {
+        const Eigen::Vector3f o(far + rng.uniform(-1.0f, 1.0f), far + rng.uniform(-1.0f, 1.0f),
+                                rng.uniform(-1.0f, 1.0f));
+        std::vector<Eigen::Vector3f> pts;
+        for (int i = 0; i < 400; ++i) {
+          Eigen::Vector3f d(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
+                            rng.uniform(-1.0f, 1.0f));
+          if (i % 4 == 0) d = Eigen::Vector3f(1.0f, 0.0f, 0.0f);    // along an axis
+          if (i % 4 == 1) d = Eigen::Vector3f(-1.0f, -1.0f, 1.0f);  // along a diagonal
+          pts.push_back(o + d.normalized() * range);
+        }
+        ASSERT_EQ(dense.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
+        ASSERT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
+      }
+      EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
+      EXPECT_EQ(snapshot(dense.map), snapshot(hashed.map)) << res << " " << far;
+    }
+  }
+}
+
 TEST(LocalGrid, BlocksAreAllocatedInTheOrderRaysFirstEnterThem) {
   test::OwnedMap hashed(grid_config(0.0f));
   test::OwnedMap dense(grid_config(3.0f));
