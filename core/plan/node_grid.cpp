@@ -87,12 +87,17 @@ Step step_d2(const float* x, const float* y, const float* z, F4 px, F4 py, F4 pz
 }
 
 // The hit with the smallest squared distance, ties to the lowest index (nearest()'s rule).
+// Squared distances are >= +0 and never NaN, so their bit patterns order like their values:
+// the least (distance bits, index) key, without a branch per hit.
 NodeIndex closest_hit(const NodeIndex* nodes, const float* d2, std::uint32_t n) {
-  std::uint32_t best = 0;
-  for (std::uint32_t k = 1; k < n; ++k) {
-    if (d2[k] < d2[best] || (d2[k] == d2[best] && nodes[k] < nodes[best])) best = k;
+  std::uint64_t best = ~std::uint64_t{0};
+  for (std::uint32_t k = 0; k < n; ++k) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &d2[k], sizeof bits);
+    const std::uint64_t key = static_cast<std::uint64_t>(bits) << 16 | nodes[k];
+    best = key < best ? key : best;
   }
-  return nodes[best];
+  return static_cast<NodeIndex>(best & 0xFFFFu);
 }
 
 }  // namespace
@@ -315,6 +320,16 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
   // Appends the slots of one step that are in range (bit k: slot k); false once full.
   auto take = [&](const Step& s, std::uint32_t bits, const NodeIndex* nodes,
                   std::uint32_t first_index) {
+    if (out_d2 != nullptr && count + kStep <= capacity) {
+      // Room for the whole step: write every slot and advance by its bit (no branch per
+      // hit; what lies past the count is not part of the result).
+      for (std::uint32_t k = 0; k < kStep; ++k) {
+        out[count] = nodes != nullptr ? nodes[k] : static_cast<NodeIndex>(first_index + k);
+        out_d2[count] = s.at(k);
+        count += (bits >> k) & 1u;
+      }
+      return true;
+    }
     for (; bits != 0; bits &= bits - 1) {
       const std::uint32_t k = lowest_bit(bits);
       if (count == capacity) {

@@ -105,6 +105,72 @@ TEST_P(GridFixture, NearestMatchesBruteForce) {
   }
 }
 
+// within() also answers nearest(): from its hits when it has any, otherwise by a search.
+TEST_P(GridFixture, WithinReportsTheNearestNode) {
+  build(GetParam(), 1.0f);
+  Rng rng(13);
+  std::vector<NodeIndex> got(2000);
+  std::vector<float> d2(2000);
+  for (int steps : {20, 300, 3000}) {  // scans, then cell walks
+    churn(rng, steps);
+    for (int q = 0; q < 200; ++q) {
+      const Vec3f p = rng.below(4) != 0 ? random_point(rng) : Vec3f{rng.uniform(-30, 30), 0, 20};
+      const float r = rng.uniform(0.05f, 2.5f);
+      const std::uint32_t cap = rng.below(3) == 0 ? 2u : 2000u;  // sometimes truncated
+      NodeIndex nearest = kNoNode;
+      grid.within(p, r, got.data(), d2.data(), cap, nullptr, &nearest);
+      EXPECT_EQ(nearest, grid.nearest(p));
+      const NodeIndex want = brute_nearest(tree, p);
+      ASSERT_NE(nearest, kNoNode);
+      EXPECT_EQ(squared_norm(tree.node(nearest).position - p),
+                squared_norm(tree.node(want).position - p));
+    }
+  }
+}
+
+// Every cell holding one node and a few cells holding many: the block pool taken at init
+// suffices, every node is found, and removing all nodes returns every block.
+TEST_P(GridFixture, BlockPoolCoversTheWorstCase) {
+  build(GetParam(), 1.0f);
+  for (float x = -7.5f; x < 8.0f && !tree.full(); x += 1.0f) {
+    for (float y = -4.5f; y < 5.0f && !tree.full(); y += 1.0f) {
+      for (float z = -1.0f; z < 1.5f && !tree.full(); z += 1.0f) {
+        grid.insert(tree.add_leaf(tree.root(), {x, y, z}));
+      }
+    }
+  }
+  Rng rng(3);
+  while (!tree.full()) {  // the rest piles into a few cells
+    const Vec3f p{rng.uniform(0.0f, 2.0f), rng.uniform(0.0f, 1.0f), rng.uniform(0.0f, 1.0f)};
+    grid.insert(tree.add_leaf(tree.root(), p));
+  }
+  EXPECT_LE(grid.blocks_in_use(), grid.block_capacity());
+  std::vector<NodeIndex> got(2000);
+  for (std::uint32_t i = 0; i < tree.slot_count(); ++i) {
+    const Vec3f p = tree.node(NodeIndex(i)).position;
+    const std::uint32_t n = grid.within(p, 0.0f, got.data(), nullptr, 2000);
+    EXPECT_NE(std::find(got.begin(), got.begin() + n, NodeIndex(i)), got.begin() + n) << i;
+  }
+  for (std::uint32_t i = 0; i < tree.slot_count(); ++i) {
+    if (NodeIndex(i) != tree.root()) grid.remove(NodeIndex(i));
+  }
+  EXPECT_EQ(grid.blocks_in_use(), 1u);  // the root's
+}
+
+TEST_P(GridFixture, InsertingTwiceOrRemovingTwiceChangesNothing) {
+  build(GetParam(), 1.0f);
+  const NodeIndex a = tree.add_leaf(tree.root(), {1.0f, 1.0f, 0.0f});
+  grid.insert(a);
+  grid.insert(a);
+  NodeIndex out[8];
+  EXPECT_EQ(grid.within({1.0f, 1.0f, 0.0f}, 0.1f, out, nullptr, 8), 1u);
+  grid.remove(a);
+  grid.remove(a);
+  EXPECT_EQ(grid.within({1.0f, 1.0f, 0.0f}, 0.1f, out, nullptr, 8), 0u);
+  EXPECT_EQ(grid.within({0.0f, 0.0f, 0.0f}, 0.1f, out, nullptr, 8), 1u);  // the root stays
+  EXPECT_EQ(grid.blocks_in_use(), 1u);
+}
+
 // 1 and 64 buckets: hashed, cells alias; 4096: one bucket per cell of the bounds (dense).
 INSTANTIATE_TEST_SUITE_P(BucketCounts, GridFixture, ::testing::Values(1u, 64u, 4096u));
 
