@@ -423,7 +423,7 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
           if (!dense_ && !(blk.cell == key)) continue;
           const Step st = step_d2(blk.x, blk.y, blk.z, px, py, pz);
           const std::uint32_t bits = lane_bits(st.d2[0] <= vr2, st.d2[1] <= vr2);
-          if (bits != 0 && !take(st, bits, blk.node, 0)) break;
+          if (!take(st, bits, blk.node, 0)) break;  // about half the blocks have hits: no test
         }
       }
     }
