@@ -307,13 +307,29 @@ float NodeGrid::gap2(float v, std::int32_t k) const {
 std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
                                std::uint32_t capacity, bool* truncated, NodeIndex* nearest) const {
   const float r2 = radius_m * radius_m;
-  // Cells outside those of the bounds are empty.
-  const Cell a = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
-  const Cell b = cell_of({p.x + radius_m, p.y + radius_m, p.z + radius_m});
-  const Cell last{lo_.x + dims_.x - 1, lo_.y + dims_.y - 1, lo_.z + dims_.z - 1};
-  const Cell lo{a.x > lo_.x ? a.x : lo_.x, a.y > lo_.y ? a.y : lo_.y, a.z > lo_.z ? a.z : lo_.z};
-  const Cell hi{b.x < last.x ? b.x : last.x, b.y < last.y ? b.y : last.y,
-                b.z < last.z ? b.z : last.z};
+  // Scan or walk cells: a cell visit costs about as much as scanning kScanNodesPerCell slots,
+  // and a ball spans about 2 * radius / cell + 1 cells per axis (at most those of the
+  // bounds). Decided from the radius alone, before any cell is computed.
+  const float span = 2.0f * radius_m * inv_cell_;
+  auto axis_cells = [span](std::int32_t dims) {
+    return static_cast<std::uint64_t>(
+        span < static_cast<float>(dims) ? static_cast<std::int32_t>(span) + 1 : dims);
+  };
+  bool scan_slots =
+      !(span >= 0.0f) || tree_->slot_count() <= axis_cells(dims_.x) * axis_cells(dims_.y) *
+                                                    axis_cells(dims_.z) * kScanNodesPerCell;
+  Cell lo{0, 0, 0}, hi{-1, -1, -1};
+  if (!scan_slots) {
+    // Cells outside those of the bounds are empty. (A ball many cells across is scanned too,
+    // so that the per-axis gaps fit on the stack.)
+    const Cell a = cell_of({p.x - radius_m, p.y - radius_m, p.z - radius_m});
+    const Cell b = cell_of({p.x + radius_m, p.y + radius_m, p.z + radius_m});
+    const Cell last{lo_.x + dims_.x - 1, lo_.y + dims_.y - 1, lo_.z + dims_.z - 1};
+    lo = {a.x > lo_.x ? a.x : lo_.x, a.y > lo_.y ? a.y : lo_.y, a.z > lo_.z ? a.z : lo_.z};
+    hi = {b.x < last.x ? b.x : last.x, b.y < last.y ? b.y : last.y, b.z < last.z ? b.z : last.z};
+    scan_slots = hi.x - lo.x >= kMaxAxisCells || hi.y - lo.y >= kMaxAxisCells ||
+                 hi.z - lo.z >= kMaxAxisCells;
+  }
   std::uint32_t count = 0;
   bool more = false;
   const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), vr2 = splat4(r2);
@@ -341,15 +357,7 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
     }
     return true;
   };
-  const std::int32_t nx = hi.x >= lo.x ? hi.x - lo.x + 1 : 0;
-  const std::int32_t ny = hi.y >= lo.y ? hi.y - lo.y + 1 : 0;
-  const std::int32_t nz = hi.z >= lo.z ? hi.z - lo.z + 1 : 0;
-  const std::uint64_t cells = static_cast<std::uint64_t>(nx) * static_cast<std::uint64_t>(ny) *
-                              static_cast<std::uint64_t>(nz);
-  // A cell visit costs about as much as scanning kScanNodesPerCell slots. (A ball many cells
-  // across is scanned too, so that the per-axis gaps fit on the stack.)
-  if (tree_->slot_count() <= cells * kScanNodesPerCell || nx > kMaxAxisCells ||
-      ny > kMaxAxisCells || nz > kMaxAxisCells) {
+  if (scan_slots) {
     // One pass over whole steps; a step with no slot in range (the common case) costs one
     // compare and one test.
     // The smallest distance is tracked along (per lane), so that when no slot is in range
@@ -400,6 +408,8 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
       out_g2[k] = s * s;
     }
   };
+  // Not a scan: each axis spans 0..kMaxAxisCells cells.
+  const std::int32_t nx = hi.x - lo.x + 1, ny = hi.y - lo.y + 1, nz = hi.z - lo.z + 1;
   float gx[kMaxAxisCells], gy[kMaxAxisCells], gz[kMaxAxisCells];
   gaps(p.x, lo.x, nx, gx);
   gaps(p.y, lo.y, ny, gy);
