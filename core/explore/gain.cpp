@@ -255,7 +255,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   return Status::kOk;
 }
 
-// Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
+// Block (bx, by, bz) through the direct-mapped cache.
 const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
                                               std::int32_t by, std::int32_t bz) {
   const std::uint32_t h =
@@ -285,6 +285,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   const std::int32_t stride[3] = {1, side, side * side};
   std::int32_t near_step[3];   // change of the near-field index per step along each axis
   std::int32_t block_wrap[3];  // local coordinate that means "entered the next block"
+  std::int32_t local_step[3];  // change of the in-block voxel index per step along each axis
   for (int a = 0; a < 3; ++a) {
     if (d[a] > 1.0e-9f) {
       step[a] = 1;
@@ -302,6 +303,9 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     near_step[a] = step[a] * stride[a];
     block_wrap[a] = step[a] > 0 ? 0 : 7;
   }
+  local_step[0] = step[0];
+  local_step[1] = step[1] * 8;
+  local_step[2] = step[2] * 64;
   const float near_t = near_radius_m_ * inv_res_;
   const bool unknown_on = config_.unknown_on;
   const bool dynamic_on = config_.dynamic_on;
@@ -340,7 +344,13 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     pending_head = (pending_head + 1u) & kPendingMask;
     --pending_count;
   };
+  // Step after which the oldest pending term is committed (none pending: never).
+  constexpr std::uint32_t kNever = 0xFFFFFFFFu;
+  std::uint32_t next_commit = kNever;
   const map::Voxel* block = origin_block_;
+  // In-block index of key (map::local_index), kept up to date step by step.
+  auto local_of = [&]() { return (key[0] & 7) | ((key[1] & 7) << 3) | ((key[2] & 7) << 6); };
+  std::int32_t local = local_of();
   std::int32_t near_idx = near_origin_index_;
   bool near = true;
   std::uint32_t n = 0;
@@ -364,10 +374,14 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       n += k;
       if (unknown_on) sum += w_unknown * static_cast<float>(k);
       if (wrapped && t < t_end) block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
+      local = local_of();
       continue;
     }
     ++n;
-    while (pending_count != 0u && pending_step[pending_head] + inflation < n) commit_oldest();
+    if (n > next_commit) {
+      while (pending_count != 0u && pending_step[pending_head] + inflation < n) commit_oldest();
+      next_commit = pending_count != 0u ? pending_step[pending_head] + inflation : kNever;
+    }
     bool counted = true;
     std::uint32_t idx = kFarVoxel;
     if (near) {
@@ -382,7 +396,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     if (block == nullptr) {
       if (counted && unknown_on) sum += w_unknown;
     } else {
-      const map::Voxel& v = block[(key[0] & 7) | ((key[1] & 7) << 3) | ((key[2] & 7) << 6)];
+      const map::Voxel& v = block[local];
       if (v.log_odds == map::kUnknownLogOdds) {
         if (counted && unknown_on) sum += w_unknown;
       } else {
@@ -404,7 +418,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
               pending_value[slot] = dynamic;
               pending_idx[slot] = idx;
               pending_step[slot] = n;
-              ++pending_count;
+              if (pending_count++ == 0u) next_commit = n + inflation;
             }
           }
         }
@@ -421,8 +435,10 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     t_max[axis] += t_delta[axis];
     key[axis] += step[axis];
     near_idx += near_step[axis];
+    local += local_step[axis];
     if ((key[axis] & 7) == block_wrap[axis]) {
       block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
+      local = local_of();
     }
   }
   while (pending_count != 0u) commit_oldest();
