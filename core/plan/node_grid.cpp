@@ -368,8 +368,8 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
       for (std::uint32_t i = 0; i < n; i += kStep) {
         const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
         if constexpr (decltype(track_least)::value) {
-          least[0] = min4(s.d2[0], least[0]);
-          least[1] = min4(s.d2[1], least[1]);
+          least[0] = min4(least[0], s.d2[0]);  // in place; equal values are the same bits
+          least[1] = min4(least[1], s.d2[1]);
         }
         const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
         if (bits != 0 && !take(s, bits, nullptr, i)) break;
