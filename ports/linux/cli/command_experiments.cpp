@@ -70,6 +70,7 @@ struct RunNumbers {
          staleness = 0, brier_fo = 0, brier_of = 0;
   std::size_t latency_count = 0;
   std::map<std::string, double> regions;
+  std::map<std::string, double> region_voxel_rates;
   std::string dynamic_region;
 };
 
@@ -90,6 +91,7 @@ RunNumbers numbers_of(const explore_port::MissionResult& r) {
   n.brier_fo = r.brier_fo;
   n.brier_of = r.brier_of;
   n.regions = r.regions;
+  n.region_voxel_rates = r.region_voxel_rates;
   n.dynamic_region = r.dynamic_region;
   return n;
 }
@@ -161,6 +163,11 @@ int run(CommandContext& context) {
       for (const std::string& g : region_names) {
         row("region " + g + (g == dyn_region ? " (dynamic objects)" : ""),
             [&](const RunNumbers& n) { return fixed(n.regions.count(g) ? n.regions.at(g) : NAN); });
+      }
+      for (const std::string& g : region_names) {
+        row("mean voxel visitation " + g, [&](const RunNumbers& n) {
+          return fixed(n.region_voxel_rates.count(g) ? n.region_voxel_rates.at(g) : NAN);
+        });
       }
       row("detection latency, median sessions (changes)", [](const RunNumbers& n) {
         return n.latency_count

@@ -180,6 +180,17 @@ std::map<std::string, double> MissionMetrics::region_rates() const {
   return out;
 }
 
+std::map<std::string, double> MissionMetrics::region_voxel_rates() const {
+  std::map<std::string, double> out;
+  for (const Region& g : regions_) {
+    double sum = 0.0;
+    for (const std::size_t i : g.voxels) sum += double(visits_[i]);
+    const double denom = double(g.voxels.size()) * double(sessions_ended_);
+    out[g.name] = denom > 0.0 ? sum / denom : 0.0;
+  }
+  return out;
+}
+
 int MissionMetrics::unresolved_changes() const {
   int n = 0;
   for (const Box& b : boxes_) n += int(b.pending.size());

@@ -33,7 +33,10 @@ class MissionMetrics {
   const std::vector<SessionNumbers>& per_session() const { return sessions_; }
 
   // Overall numbers.
-  std::map<std::string, double> region_rates() const;               // share of sessions visited
+  std::map<std::string, double> region_rates() const;  // share of sessions visited
+  // Mean over a region's voxels of the share of sessions in which each was observed (what the
+  // thesis's heat maps colour, averaged over the region).
+  std::map<std::string, double> region_voxel_rates() const;
   std::string dynamic_region() const { return dynamic_region_; }    // "" if no dynamic box
   const std::vector<int>& latencies() const { return latencies_; }  // sessions, 1 = same session
   int unresolved_changes() const;

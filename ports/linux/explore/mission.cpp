@@ -185,6 +185,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
   result->collisions = drone.stats().collisions;
   result->return_home_rate = cfg.sessions ? double(returned) / cfg.sessions : 0.0;
   result->regions = metrics.region_rates();
+  result->region_voxel_rates = metrics.region_voxel_rates();
   result->dynamic_region = metrics.dynamic_region();
   result->latencies = metrics.latencies();
   result->unresolved_changes = metrics.unresolved_changes();

@@ -32,6 +32,7 @@ struct MissionResult {
   unsigned collisions = 0;
   double return_home_rate = 0;
   std::map<std::string, double> regions;
+  std::map<std::string, double> region_voxel_rates;
   std::string dynamic_region;
   std::vector<int> latencies;
   int unresolved_changes = 0;

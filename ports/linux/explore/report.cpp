@@ -82,6 +82,13 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
     first = false;
   }
   o << "},\n";
+  o << "  \"regions_voxel_rate\": {";
+  first = true;
+  for (const auto& [name, rate] : r.region_voxel_rates) {
+    o << (first ? "" : ", ") << quote(name) << ": " << num(rate);
+    first = false;
+  }
+  o << "},\n";
   o << "  \"dynamic_region\": " << (r.dynamic_region.empty() ? "null" : quote(r.dynamic_region))
     << ",\n";
   std::vector<double> lat(r.latencies.begin(), r.latencies.end());
@@ -219,11 +226,14 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
       << ", max " << num(p.max) << " over " << p.count << " replans |\n";
     f << "| wall time | " << num(r.wall_time_s) << " s |\n\n";
     f << "## Regions (share of sessions in which at least half of the region was observed)\n\n";
-    f << "| region | visitation rate |\n|---|---|\n";
+    f << "| region | visitation rate | mean voxel visitation |\n|---|---|---|\n";
     for (const auto& [name, rate] : r.regions) {
+      const auto v = r.region_voxel_rates.find(name);
       f << "| " << name << (name == r.dynamic_region ? " (dynamic objects)" : "") << " | "
-        << num(rate) << " |\n";
+        << num(rate) << " | " << (v == r.region_voxel_rates.end() ? "" : num(v->second)) << " |\n";
     }
+    f << "\nMean voxel visitation: the share of sessions in which each voxel of the region was "
+         "observed, averaged over the region (the heat map's colour, averaged).\n";
     f << "\n";
     if (plotted) {
       f << "## Visitation (horizontal slice at z = " << num(r.slice.z) << " m)\n\n";
