@@ -154,9 +154,14 @@ bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_oc
   config.params = map::OccupancyParams::default_preset();
   config.block_capacity = blocks_for(graph, run.res_m, run.max_range_m);
   // The dense per-scan grid covers every ray of the workload (cut at its max range).
-  // The hashed scratch then only serves rays the grid cannot take (none here).
+  // The hashed scratch and its block cache then only serve rays the grid cannot take (none
+  // here), and the index needs no more slots than the pool (one probe per block and scan).
   config.local_range_m = local_grid ? static_cast<float>(run.max_range_m) : 0.0f;
-  if (local_grid) config.scan_block_capacity = 64;
+  if (local_grid) {
+    config.scan_block_capacity = 64;
+    config.block_cache_bits = 0;
+    config.hash_capacity = config.block_capacity;
+  }
   const std::size_t bytes = map::DynamicMap::required_bytes(config);
   memory->reset(new std::uint8_t[bytes]);
   const float max_range = static_cast<float>(run.max_range_m);

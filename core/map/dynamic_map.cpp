@@ -466,7 +466,7 @@ void DynamicMap::trace_ray_signed(const VoxelRay& ray, bool hit_end) {
   counters_.dropped_updates += dropped;
 }
 
-bool DynamicMap::begin_local_scan(const std::int32_t ka[3]) {
+bool DynamicMap::begin_local_scan(const double a[3], const std::int32_t ka[3]) {
   local_active_ = false;
   if (local_dim_ == 0) return false;
   const std::int32_t h = static_cast<std::int32_t>(local_reach_);
@@ -474,7 +474,14 @@ bool DynamicMap::begin_local_scan(const std::int32_t ka[3]) {
     // Every end voxel the grid accepts must be inside the extent.
     if (ka[i] - h < -kMaxVoxelCoord || ka[i] + h > kMaxVoxelCoord) return false;
     local_lo_[i] = (ka[i] >> 3) - local_half_blocks_;
+    local_up_[i] = static_cast<double>(ka[i]) + 1.0 - a[i];
+    local_down_[i] = a[i] - static_cast<double>(ka[i]);
+    const std::uint32_t l = static_cast<std::uint32_t>(ka[i] & 7);
+    local_to_pos_[i] = 8 - l;
+    local_to_neg_[i] = l + 1;
   }
+  local_lz_ = static_cast<std::uint32_t>(ka[2] & 7);
+  local_m0_ = std::uint64_t{1} << ((ka[0] & 7) + 8 * (ka[1] & 7));
   const std::uint32_t c = static_cast<std::uint32_t>(local_half_blocks_);
   local_origin_ = c + local_dim_ * (c + local_dim_ * c);
   local_active_ = true;
@@ -519,8 +526,8 @@ namespace {
 
 // One axis of VoxelRay::init with the direction known: the same expressions, so the same doubles.
 template <bool P>
-inline void local_axis(double a, double b, std::int32_t ka, std::int32_t kb, std::uint32_t& left,
-                       double& t, double& dt) {
+inline void local_axis(double a, double b, std::int32_t ka, std::int32_t kb, double up, double down,
+                       std::uint32_t& left, double& t, double& dt) {
   left = static_cast<std::uint32_t>(P ? kb - ka : ka - kb);
   if (left == 0) {
     t = VoxelRay::kNever;
@@ -530,10 +537,10 @@ inline void local_axis(double a, double b, std::int32_t ka, std::int32_t kb, std
   const double d = b - a;
   if (P) {
     dt = 1.0 / d;
-    t = (static_cast<double>(ka) + 1.0 - a) / d;
+    t = up / d;  // (ka + 1 - a) / d
   } else {
     dt = -1.0 / d;
-    t = (a - static_cast<double>(ka)) / -d;
+    t = down / -d;  // (a - ka) / -d
   }
 }
 
@@ -547,17 +554,14 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
   constexpr std::int32_t sz = PZ ? 1 : -1;
   std::uint32_t left_x, left_y, left_z;
   double tx, ty, tz, dtx, dty, dtz;
-  local_axis<PX>(a[0], b[0], ka[0], kb[0], left_x, tx, dtx);
-  local_axis<PY>(a[1], b[1], ka[1], kb[1], left_y, ty, dty);
-  local_axis<PZ>(a[2], b[2], ka[2], kb[2], left_z, tz, dtz);
-  const std::uint32_t lx = static_cast<std::uint32_t>(ka[0] & 7);
-  const std::uint32_t ly = static_cast<std::uint32_t>(ka[1] & 7);
-  const std::uint32_t lz = static_cast<std::uint32_t>(ka[2] & 7);
+  local_axis<PX>(a[0], b[0], ka[0], kb[0], local_up_[0], local_down_[0], left_x, tx, dtx);
+  local_axis<PY>(a[1], b[1], ka[1], kb[1], local_up_[1], local_down_[1], left_y, ty, dty);
+  local_axis<PZ>(a[2], b[2], ka[2], kb[2], local_up_[2], local_down_[2], left_z, tz, dtz);
   std::uint32_t cx, rx, cy, ry, cz, rz;
   bool xx, xy, xz;
-  start_run(left_x, PX ? 8 - lx : lx + 1, cx, rx, xx);
-  start_run(left_y, PY ? 8 - ly : ly + 1, cy, ry, xy);
-  start_run(left_z, PZ ? 8 - lz : lz + 1, cz, rz, xz);
+  start_run(left_x, PX ? local_to_pos_[0] : local_to_neg_[0], cx, rx, xx);
+  start_run(left_y, PY ? local_to_pos_[1] : local_to_neg_[1], cy, ry, xy);
+  start_run(left_z, PZ ? local_to_pos_[2] : local_to_neg_[2], cz, rz, xz);
   constexpr unsigned rot_x = PX ? 1u : 63u;
   constexpr unsigned rot_y = PY ? 8u : 56u;
   int active = (left_x != 0) + (left_y != 0) + (left_z != 0);
@@ -576,8 +580,8 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
     list[used++] = gi;
   }
   std::uint64_t* base = masks + std::size_t{gi} * 16;
-  std::uint64_t* w = base + lz;
-  std::uint64_t m = std::uint64_t{1} << (lx + 8 * ly);
+  std::uint64_t* w = base + local_lz_;
+  std::uint64_t m = local_m0_;
   std::uint64_t acc = 0;
 
   auto switch_block = [&](std::int32_t step) {
@@ -757,7 +761,7 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   }
   scan_dropped_ = false;
   origin_entry_ = kNone;
-  const bool local = begin_local_scan(ka);
+  const bool local = begin_local_scan(a, ka);
   const double reach = local_reach_;
   // An uncut ray is no longer than max range; with max range <= local_range_m its end voxel is
   // then at most ceil(local_range_m / res) voxels from the origin's per axis: float rounding of

@@ -226,7 +226,7 @@ class DynamicMap final : public OccupancyQuery {
   template <bool PX, bool PY, bool PZ>
   void trace_local_signed(const double a[3], const double b[3], const std::int32_t ka[3],
                           const std::int32_t kb[3], bool hit_end);
-  bool begin_local_scan(const std::int32_t ka[3]);
+  bool begin_local_scan(const double a[3], const std::int32_t ka[3]);
   void flush_local();
   void flush_scan();
   void apply_block(const ScanBlock& sb);
@@ -267,6 +267,15 @@ class DynamicMap final : public OccupancyQuery {
   double local_reach_ = 0.0;            // a ray uses the grid if |b - a| < this per axis (voxels)
   std::int32_t local_lo_[3] = {0, 0, 0};
   std::uint32_t local_origin_ = 0;  // grid index of the origin's block
+  // Per scan, from the origin a (voxel units) and its voxel ka: VoxelRay's numerators of the
+  // first crossing, ka + 1 - a (positive direction) and a - ka (negative), and the origin
+  // voxel's place in its block (steps to the block's + and - faces, word, mark bit).
+  double local_up_[3] = {0.0, 0.0, 0.0};
+  double local_down_[3] = {0.0, 0.0, 0.0};
+  std::uint32_t local_to_pos_[3] = {0, 0, 0};
+  std::uint32_t local_to_neg_[3] = {0, 0, 0};
+  std::uint32_t local_lz_ = 0;
+  std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;  // the grid is usable for the current scan
 
