@@ -4,6 +4,11 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define REVISIT_MAP_AVX2 1
+#endif
+
 #include "core/map/voxel_ray.hpp"
 
 namespace revisit::map {
@@ -20,8 +25,21 @@ struct DynamicMap::ScanBlock {
   std::uint32_t neighbour[6];
 };
 
+// One ray of the dense grid queued for the SIMD kernel: VoxelRay's state at the origin voxel
+// (t of the next crossing, kNever for an axis without steps; t step; steps left) per axis.
+struct DynamicMap::LocalRay {
+  double t[3];
+  double dt[3];
+  std::int64_t left[3];
+  std::int64_t step[3];  // +1, -1, or 0 without steps
+  std::int64_t total;    // steps left in all
+  std::int64_t hit;      // 1 if the end voxel gets a hit
+};
+
 namespace {
 
+constexpr std::uint32_t kLocalBatch = 64;
+constexpr std::size_t kLocalRayBytes = 14 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr std::uint32_t kNone = BlockIndex::kNone;
 constexpr std::uint32_t kMaxSession = 0xFFFFu;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
@@ -80,7 +98,8 @@ Layout layout_of(const MapConfig& c) {
   l.fixed_bytes = BlockIndex::bytes_for(l.hash_size) +
                   (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
                   std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) +
-                  local_blocks * kLocalBytesPerBlock;
+                  local_blocks * kLocalBytesPerBlock +
+                  (local_blocks != 0 ? kLocalBatch * kLocalRayBytes : 0);
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
   l.valid = true;
@@ -158,8 +177,9 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
                                    : nullptr;
   local_list_ = local_blocks != 0 ? arena.take_array<std::uint32_t>(local_blocks) : nullptr;
   local_dirty_ = local_blocks != 0 ? arena.take_array<std::uint8_t>(local_blocks) : nullptr;
-  if ((local_blocks != 0 &&
-       (local_masks_ == nullptr || local_list_ == nullptr || local_dirty_ == nullptr)) ||
+  local_rays_ = local_blocks != 0 ? arena.take_array<LocalRay>(kLocalBatch) : nullptr;
+  if ((local_blocks != 0 && (local_masks_ == nullptr || local_list_ == nullptr ||
+                             local_dirty_ == nullptr || local_rays_ == nullptr)) ||
       voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
       slot_in_session_ == nullptr || session_blocks_ == nullptr || scan_blocks_ == nullptr ||
       (l.cache_size != 0 && (cache_keys_ == nullptr || cache_slots_ == nullptr)) ||
@@ -181,6 +201,13 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   for (std::size_t i = 0; i < local_blocks; ++i) local_dirty_[i] = 0;
   local_used_ = 0;
   local_active_ = false;
+  local_queued_ = 0;
+  local_scan_all_ = false;
+#if defined(REVISIT_MAP_AVX2)
+  local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2");
+#else
+  local_simd_ = false;
+#endif
   voxels_ = voxels;
   clear();
   return Status::kOk;
@@ -474,6 +501,7 @@ bool DynamicMap::begin_local_scan(const double a[3], const std::int32_t ka[3]) {
     // Every end voxel the grid accepts must be inside the extent.
     if (ka[i] - h < -kMaxVoxelCoord || ka[i] + h > kMaxVoxelCoord) return false;
     local_lo_[i] = (ka[i] >> 3) - local_half_blocks_;
+    local_origin_voxel_[i] = ka[i] - 8 * local_lo_[i];
     local_up_[i] = static_cast<double>(ka[i]) + 1.0 - a[i];
     local_down_[i] = a[i] - static_cast<double>(ka[i]);
     const std::uint32_t l = static_cast<std::uint32_t>(ka[i] & 7);
@@ -653,13 +681,234 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
   local_used_ = used;
 }
 
+// Marks grid voxel (x, y, z) (coordinates from the grid's first voxel) in the miss mask
+// (hit_words = 0) or the hit mask (8) of its block.
+inline void DynamicMap::mark_local(std::int64_t x, std::int64_t y, std::int64_t z,
+                                   std::uint32_t hit_words) {
+  const std::uint64_t dim = local_dim_;
+  const std::uint64_t block =
+      static_cast<std::uint64_t>(x >> 3) +
+      dim * (static_cast<std::uint64_t>(y >> 3) + dim * static_cast<std::uint64_t>(z >> 3));
+  local_masks_[block * 16 + hit_words + static_cast<std::uint64_t>(z & 7)] |=
+      std::uint64_t{1} << ((x & 7) | ((y & 7) << 3));
+}
+
+void DynamicMap::queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
+                             const std::int32_t kb[3], bool hit_end) {
+  static_assert(sizeof(LocalRay) == kLocalRayBytes, "queued rays are part of the layout");
+  LocalRay& r = local_rays_[local_queued_];
+  r.total = 0;
+  for (int i = 0; i < 3; ++i) {
+    // VoxelRay::init's expressions (local_up_/local_down_ are its numerators at the origin).
+    const double d = b[i] - a[i];
+    if (kb[i] > ka[i]) {
+      r.left[i] = kb[i] - ka[i];
+      r.step[i] = 1;
+      r.dt[i] = 1.0 / d;
+      r.t[i] = local_up_[i] / d;
+    } else if (kb[i] < ka[i]) {
+      r.left[i] = ka[i] - kb[i];
+      r.step[i] = -1;
+      r.dt[i] = -1.0 / d;
+      r.t[i] = local_down_[i] / -d;
+    } else {
+      r.left[i] = 0;
+      r.step[i] = 0;
+      r.dt[i] = 0.0;
+      r.t[i] = VoxelRay::kNever;
+    }
+    r.total += r.left[i];
+  }
+  r.hit = hit_end ? 1 : 0;
+  if (++local_queued_ == kLocalBatch) trace_local_batch();
+}
+
+// VoxelRay's stepping from a queued ray's state at voxel (x, y, z) to its end, one voxel at a
+// time (the rays the SIMD kernel has no lane for, or every ray without it).
+void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y, std::int64_t z) {
+  std::int64_t k[3] = {x, y, z};
+  for (std::int64_t n = r.total; n > 0; --n) {
+    mark_local(k[0], k[1], k[2], 0);
+    const int axis = r.t[0] < r.t[1] ? (r.t[0] < r.t[2] ? 0 : 2) : (r.t[1] < r.t[2] ? 1 : 2);
+    k[axis] += r.step[axis];
+    if (--r.left[axis] == 0) {
+      r.t[axis] = VoxelRay::kNever;
+    } else {
+      r.t[axis] += r.dt[axis];
+    }
+  }
+  r.total = 0;
+  if (r.hit != 0) mark_local(k[0], k[1], k[2], 8);
+}
+
+#if defined(REVISIT_MAP_AVX2)
+// Four queued rays at a time, one per 64-bit lane, with VoxelRay's choice made branch-free:
+// x where tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go
+// the same way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step
+// + kNever instead, which leaves exactly kNever as VoxelRay's exhausted axis. The branch-free
+// choice is what pays: the scalar loop's time is in mispredicted axis choices. A lane whose ray
+// is done gets the next queued ray; the last rays finish in trace_local_resume.
+__attribute__((target("avx2"))) void DynamicMap::trace_local_batch() {
+  constexpr int kLanes = 4;
+  const std::uint32_t n = local_queued_;
+  local_queued_ = 0;
+  local_scan_all_ = true;
+  const std::int64_t ox = static_cast<std::int64_t>(local_origin_voxel_[0]);
+  const std::int64_t oy = static_cast<std::int64_t>(local_origin_voxel_[1]);
+  const std::int64_t oz = static_cast<std::int64_t>(local_origin_voxel_[2]);
+  alignas(32) double t[3][kLanes];
+  alignas(32) double dt[3][kLanes];
+  alignas(32) std::int64_t left[3][kLanes];
+  alignas(32) std::int64_t step[3][kLanes];
+  alignas(32) std::int64_t pos[3][kLanes];
+  std::int64_t rem[kLanes];
+  std::int32_t ray[kLanes];  // queued ray in the lane, -1 = none
+  std::uint32_t next = 0;
+  for (int l = 0; l < kLanes; ++l) {
+    rem[l] = 0;
+    ray[l] = -1;
+    for (int i = 0; i < 3; ++i) {
+      t[i][l] = VoxelRay::kNever;
+      dt[i][l] = 0.0;
+      left[i][l] = 0;
+      step[i][l] = 0;
+    }
+    pos[0][l] = ox;
+    pos[1][l] = oy;
+    pos[2][l] = oz;
+  }
+  const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
+  const __m256i one = _mm256_set1_epi64x(1);
+  const __m256i seven = _mm256_set1_epi64x(7);
+  const __m256i dimv = _mm256_set1_epi64x(static_cast<std::int64_t>(local_dim_));
+  std::uint64_t* const masks = local_masks_;
+  for (;;) {
+    int live = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      while (rem[l] == 0) {
+        if (ray[l] >= 0) {  // finished: its end voxel gets the hit
+          if (local_rays_[ray[l]].hit != 0) mark_local(pos[0][l], pos[1][l], pos[2][l], 8);
+          ray[l] = -1;
+        }
+        if (next == n) break;
+        const LocalRay& r = local_rays_[next];
+        ray[l] = static_cast<std::int32_t>(next++);
+        for (int i = 0; i < 3; ++i) {
+          t[i][l] = r.t[i];
+          dt[i][l] = r.dt[i];
+          left[i][l] = r.left[i];
+          step[i][l] = r.step[i];
+        }
+        pos[0][l] = ox;
+        pos[1][l] = oy;
+        pos[2][l] = oz;
+        rem[l] = r.total;
+      }
+      live += ray[l] >= 0 ? 1 : 0;
+    }
+    if (live < kLanes) break;
+    std::int64_t steps = rem[0];
+    for (int l = 1; l < kLanes; ++l) steps = rem[l] < steps ? rem[l] : steps;
+    for (int l = 0; l < kLanes; ++l) rem[l] -= steps;
+    __m256d tx = _mm256_load_pd(t[0]);
+    __m256d ty = _mm256_load_pd(t[1]);
+    __m256d tz = _mm256_load_pd(t[2]);
+    const __m256d dx = _mm256_load_pd(dt[0]);
+    const __m256d dy = _mm256_load_pd(dt[1]);
+    const __m256d dz = _mm256_load_pd(dt[2]);
+    __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(left[0]));
+    __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(left[1]));
+    __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(left[2]));
+    const __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(step[0]));
+    const __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(step[1]));
+    const __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(step[2]));
+    __m256i px = _mm256_load_si256(reinterpret_cast<const __m256i*>(pos[0]));
+    __m256i py = _mm256_load_si256(reinterpret_cast<const __m256i*>(pos[1]));
+    __m256i pz = _mm256_load_si256(reinterpret_cast<const __m256i*>(pos[2]));
+    for (std::int64_t s = 0; s < steps; ++s) {
+      // Mark the current voxels: word (block * 16 + z % 8), bit (x % 8 + 8 (y % 8)).
+      const __m256i block = _mm256_add_epi64(
+          _mm256_mul_epu32(_mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pz, 3), dimv),
+                                            _mm256_srli_epi64(py, 3)),
+                           dimv),
+          _mm256_srli_epi64(px, 3));
+      alignas(32) std::int64_t word[kLanes];
+      alignas(32) std::int64_t bit[kLanes];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(word),
+                         _mm256_or_si256(_mm256_slli_epi64(block, 4), _mm256_and_si256(pz, seven)));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(bit),
+                         _mm256_or_si256(_mm256_and_si256(px, seven),
+                                         _mm256_slli_epi64(_mm256_and_si256(py, seven), 3)));
+      for (int l = 0; l < kLanes; ++l) {
+        masks[word[l]] |= std::uint64_t{1} << bit[l];
+      }
+      const __m256d c1 = _mm256_cmp_pd(tx, ty, _CMP_LT_OQ);
+      const __m256d c2 = _mm256_cmp_pd(tx, tz, _CMP_LT_OQ);
+      const __m256d c3 = _mm256_cmp_pd(ty, tz, _CMP_LT_OQ);
+      const __m256d mx = _mm256_and_pd(c1, c2);
+      const __m256d my = _mm256_andnot_pd(mx, c3);
+      const __m256d mz =
+          _mm256_xor_pd(_mm256_or_pd(mx, c3), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+      const __m256i ix = _mm256_castpd_si256(mx);
+      const __m256i iy = _mm256_castpd_si256(my);
+      const __m256i iz = _mm256_castpd_si256(mz);
+      px = _mm256_add_epi64(px, _mm256_and_si256(ix, sx));
+      py = _mm256_add_epi64(py, _mm256_and_si256(iy, sy));
+      pz = _mm256_add_epi64(pz, _mm256_and_si256(iz, sz));
+      // The axis's last step (left == 1) adds kNever: t + 1e300 rounds to exactly 1e300.
+      const __m256d ddx =
+          _mm256_blendv_pd(dx, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(lx, one)));
+      const __m256d ddy =
+          _mm256_blendv_pd(dy, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(ly, one)));
+      const __m256d ddz =
+          _mm256_blendv_pd(dz, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(lz, one)));
+      lx = _mm256_add_epi64(lx, ix);  // the mask is -1 where chosen
+      ly = _mm256_add_epi64(ly, iy);
+      lz = _mm256_add_epi64(lz, iz);
+      tx = _mm256_add_pd(tx, _mm256_and_pd(mx, ddx));
+      ty = _mm256_add_pd(ty, _mm256_and_pd(my, ddy));
+      tz = _mm256_add_pd(tz, _mm256_and_pd(mz, ddz));
+    }
+    _mm256_store_pd(t[0], tx);
+    _mm256_store_pd(t[1], ty);
+    _mm256_store_pd(t[2], tz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(left[0]), lx);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(left[1]), ly);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(left[2]), lz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(pos[0]), px);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(pos[1]), py);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(pos[2]), pz);
+  }
+  // Fewer rays than lanes remain: finish them one by one.
+  for (int l = 0; l < kLanes; ++l) {
+    if (ray[l] < 0) continue;
+    LocalRay& r = local_rays_[ray[l]];
+    for (int i = 0; i < 3; ++i) {
+      r.t[i] = t[i][l];
+      r.left[i] = left[i][l];
+    }
+    r.total = rem[l];
+    trace_local_resume(r, pos[0][l], pos[1][l], pos[2][l]);
+  }
+}
+#else
+void DynamicMap::trace_local_batch() {
+  const std::uint32_t n = local_queued_;
+  local_queued_ = 0;
+  local_scan_all_ = true;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    trace_local_resume(local_rays_[i], local_origin_voxel_[0], local_origin_voxel_[1],
+                       local_origin_voxel_[2]);
+  }
+}
+#endif
+
 // Applies the grid's touched blocks (each once: one index probe per block per scan) and empties
 // the grid. A block that the hashed path also touched in this scan is merged into its scratch
 // entry, so that flush_scan() still applies each voxel once.
 void DynamicMap::flush_local() {
   const std::uint32_t dim = local_dim_;
-  for (std::uint32_t i = 0; i < local_used_; ++i) {
-    const std::uint32_t gi = local_list_[i];
+  auto flush_block = [&](std::uint32_t gi) {
     std::uint64_t* mk = local_masks_ + std::size_t{gi} * 16;
     const std::int32_t gx = static_cast<std::int32_t>(gi % dim);
     const std::int32_t gy = static_cast<std::int32_t>((gi / dim) % dim);
@@ -684,6 +933,19 @@ void DynamicMap::flush_local() {
     }
     for (int w = 0; w < 16; ++w) mk[w] = 0;
     local_dirty_[gi] = 0;
+  };
+  if (local_scan_all_) {
+    // The SIMD kernel lists nothing: every block with a mark is applied, in grid order.
+    const std::uint32_t blocks = dim * dim * dim;
+    for (std::uint32_t gi = 0; gi < blocks; ++gi) {
+      const std::uint64_t* mk = local_masks_ + std::size_t{gi} * 16;
+      std::uint64_t any = 0;
+      for (int w = 0; w < 16; ++w) any |= mk[w];
+      if (any != 0 || local_dirty_[gi] != 0) flush_block(gi);
+    }
+    local_scan_all_ = false;
+  } else {
+    for (std::uint32_t i = 0; i < local_used_; ++i) flush_block(local_list_[i]);
   }
   local_used_ = 0;
 }
@@ -822,7 +1084,11 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
       kb[0] = VoxelRay::floor_i(b[0]);
       kb[1] = VoxelRay::floor_i(b[1]);
       kb[2] = VoxelRay::floor_i(b[2]);
-      trace_local(a, b, ka, kb, hit);
+      if (local_simd_) {
+        queue_local(a, b, ka, kb, hit);
+      } else {
+        trace_local(a, b, ka, kb, hit);
+      }
       ++local_rays;
       ++inserted;
       continue;
@@ -834,7 +1100,10 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     trace_ray(a, b, ka, kb, hit);
     ++inserted;
   }
-  if (local) flush_local();
+  if (local) {
+    if (local_queued_ != 0) trace_local_batch();
+    flush_local();
+  }
   counters_.local_rays += local_rays;
   flush_scan();
   counters_.points_inserted += inserted;

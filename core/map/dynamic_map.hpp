@@ -48,6 +48,9 @@ struct MapConfig {
   // Same map either way. Costs 133 bytes per block of the cube of (2 * ceil(h / 8) + 1)^3 blocks,
   // h = ceil(local_range_m / res) + 1 (W1 at 0.1 m, 6 m: 17^3 blocks, 653 KB).
   float local_range_m = 0.0f;
+  // Trace the grid's rays four at a time with AVX2 when the CPU has it (x86-64, GCC/Clang): the
+  // same double operations per lane, so the same map. false = always the scalar loop.
+  bool local_simd = true;
 };
 
 // Counters of a map. "Rejected" points are skipped entirely (no voxel touched).
@@ -227,6 +230,12 @@ class DynamicMap final : public OccupancyQuery {
   void trace_local_signed(const double a[3], const double b[3], const std::int32_t ka[3],
                           const std::int32_t kb[3], bool hit_end);
   bool begin_local_scan(const double a[3], const std::int32_t ka[3]);
+  struct LocalRay;  // one ray queued for the SIMD kernel
+  void queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
+                   const std::int32_t kb[3], bool hit_end);
+  void trace_local_batch();
+  void trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y, std::int64_t z);
+  void mark_local(std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t hit_words);
   void flush_local();
   void flush_scan();
   void apply_block(const ScanBlock& sb);
@@ -277,7 +286,13 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t local_lz_ = 0;
   std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
-  bool local_active_ = false;  // the grid is usable for the current scan
+  bool local_active_ = false;
+  bool local_simd_ = false;         // the SIMD kernel is used (config and CPU)
+  bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush scans the whole grid
+  LocalRay* local_rays_ = nullptr;  // kLocalBatch queued rays
+  std::uint32_t local_queued_ = 0;
+  std::int32_t local_origin_voxel_[3] = {
+      0, 0, 0};  // the origin voxel in grid coordinates  // the grid is usable for the current scan
 
   std::uint64_t* cache_keys_ = nullptr;
   std::uint32_t* cache_slots_ = nullptr;

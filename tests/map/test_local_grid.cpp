@@ -17,9 +17,10 @@
 namespace revisit::map {
 namespace {
 
-MapConfig grid_config(float range_m, float res = 0.1f) {
+MapConfig grid_config(float range_m, float res = 0.1f, bool simd = true) {
   MapConfig c = test::small_config(res);
   c.local_range_m = range_m;
+  c.local_simd = simd;
   return c;
 }
 
@@ -86,13 +87,26 @@ void run_scans(std::vector<test::OwnedMap*> maps, float res, float max_range, fl
 
 TEST(LocalGrid, DenseAndHashedPathsGiveIdenticalMaps) {
   test::OwnedMap hashed(grid_config(0.0f));
-  test::OwnedMap dense(grid_config(2.0f));
+  test::OwnedMap dense(grid_config(2.0f));                // SIMD kernel where the CPU has it
+  test::OwnedMap scalar(grid_config(2.0f, 0.1f, false));  // always the scalar loop
   ASSERT_EQ(dense.init_status, Status::kOk);
-  run_scans({&hashed, &dense}, 0.1f, 2.0f, 2.5f, 71);
+  run_scans({&hashed, &dense, &scalar}, 0.1f, 2.0f, 2.5f, 71);
   EXPECT_EQ(hashed.map.stats().local_rays, 0u);
   // Every ray is cut at 2 m, so every ray fits the grid.
   EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
+  EXPECT_EQ(scalar.map.stats().local_rays, scalar.map.stats().points_inserted);
   EXPECT_GT(dense.map.stats().local_rays, 0u);
+}
+
+TEST(LocalGrid, SimdAndScalarKernelsGiveIdenticalMapsOnLongRays) {
+  // Rays of up to 60 voxels in every direction, many per scan (the kernel's lanes refill and its
+  // last rays finish one by one), at 5 cm.
+  MapConfig c = grid_config(3.0f, 0.05f, false);
+  c.block_capacity = 1 << 14;
+  test::OwnedMap scalar(c);
+  c.local_simd = true;
+  test::OwnedMap simd(c);
+  run_scans({&scalar, &simd}, 0.05f, 3.0f, 3.5f, 78);
 }
 
 TEST(LocalGrid, RaysBeyondTheGridTakeTheHashedPathWithTheSameResult) {
@@ -161,9 +175,9 @@ TEST(LocalGrid, RaysOfExactlyTheGridRangeStayInsideIt) {
   }
 }
 
-TEST(LocalGrid, BlocksAreAllocatedInTheOrderRaysFirstEnterThem) {
+TEST(LocalGrid, TheScalarLoopAllocatesBlocksInTheOrderRaysFirstEnterThem) {
   test::OwnedMap hashed(grid_config(0.0f));
-  test::OwnedMap dense(grid_config(3.0f));
+  test::OwnedMap dense(grid_config(3.0f, 0.1f, false));
   Rng rng(75);
   const Eigen::Vector3f o(0.3f, -0.2f, 0.1f);
   const std::vector<Eigen::Vector3f> pts = random_points(rng, o, 400, 2.5f);
@@ -173,6 +187,29 @@ TEST(LocalGrid, BlocksAreAllocatedInTheOrderRaysFirstEnterThem) {
   for (std::uint32_t i = 0; i < dense.map.block_count(); ++i) {
     EXPECT_EQ(dense.map.block_key(i), hashed.map.block_key(i)) << i;
   }
+}
+
+TEST(LocalGrid, TheSimdKernelAllocatesTheBlocksThatGetUpdates) {
+  // The hashed path and the scalar loop also allocate a block that a cut ray only enters with its
+  // last step (no update); the SIMD kernel allocates exactly the blocks with updates, in grid
+  // order.
+  test::OwnedMap hashed(grid_config(0.0f));
+  test::OwnedMap simd(grid_config(3.0f));
+  Rng rng(79);
+  const Eigen::Vector3f o(0.3f, -0.2f, 0.1f);
+  const std::vector<Eigen::Vector3f> pts = random_points(rng, o, 400, 4.0f);
+  ASSERT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), 3.0f), Status::kOk);
+  ASSERT_EQ(simd.map.insert_scan(o, pts.data(), pts.size(), 3.0f), Status::kOk);
+  EXPECT_EQ(snapshot(simd.map), snapshot(hashed.map));
+  auto blocks_with_updates = [](const DynamicMap& m) {
+    std::map<std::tuple<std::int32_t, std::int32_t, std::int32_t>, int> out;
+    m.for_each_known_voxel([&](const VoxelKey& k, const Voxel&) {
+      ++out[{k.x >> 3, k.y >> 3, k.z >> 3}];
+    });
+    return out;
+  };
+  EXPECT_EQ(blocks_with_updates(simd.map), blocks_with_updates(hashed.map));
+  EXPECT_LE(simd.map.block_count(), hashed.map.block_count());
 }
 
 TEST(LocalGrid, FullPoolGivesCapacityAndCountsEachLostVoxelOnce) {
@@ -222,11 +259,13 @@ TEST(LocalGrid, BadRangesAreRejected) {
 TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap plain(grid_config(0.0f));
   test::OwnedMap dense(grid_config(2.0f));
-  // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes.
-  EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, 343u * 133u);
+  // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, and
+  // the queue of 64 rays of 112 bytes for the SIMD kernel.
+  const std::size_t grid = 343u * 133u + 64u * 112u;
+  EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
-      343u * 133u);
+      grid);
 }
 
 }  // namespace
