@@ -146,7 +146,7 @@ std::unique_ptr<octomap::OcTree> make_octree(double res_m) {
 // the machine's load during the run affects both alike (the machine is shared); this costs
 // each library its cache state at every scan, a small handicap that falls on both.
 bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_octomap,
-              bool local_grid, Result* result, map::DynamicMap* map,
+              bool local_grid, bool simd, Result* result, map::DynamicMap* map,
               std::unique_ptr<std::uint8_t[]>* memory, std::unique_ptr<octomap::OcTree>* tree,
               std::string* error) {
   map::MapConfig config;
@@ -161,6 +161,7 @@ bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_oc
     config.scan_block_capacity = 64;
     config.block_cache_bits = 0;
     config.hash_capacity = config.block_capacity;
+    config.local_simd = simd;
   }
   const std::size_t bytes = map::DynamicMap::required_bytes(config);
   memory->reset(new std::uint8_t[bytes]);
@@ -264,6 +265,8 @@ int bench_main(int argc, char** argv) {
   flags.add_bool("no-octomap", false, "skip OctoMap (no ratio, no Jaccard)");
   flags.add_bool("no-local-grid", false,
                  "trace every ray in the hashed scratch (MapConfig::local_range_m = 0)");
+  flags.add_bool("no-simd", false,
+                 "the dense grid's scalar loop only (MapConfig::local_simd = false)");
   flags.add_int("repeat", 1, "runs per library and workload; the median is reported", 1, 99);
   std::string error;
   bool help = false;
@@ -279,6 +282,7 @@ int bench_main(int argc, char** argv) {
   const bool with_octomap = !flags.get_bool("no-octomap");
   const int repeat = static_cast<int>(flags.get_int("repeat"));
   const bool local_grid = !flags.get_bool("no-local-grid");
+  const bool simd = !flags.get_bool("no-simd");
 
   std::vector<Run> runs;
   if (flags.get_bool("synthetic")) {
@@ -322,7 +326,7 @@ int bench_main(int argc, char** argv) {
     map::DynamicMap map;
     std::unique_ptr<std::uint8_t[]> memory;
     std::unique_ptr<octomap::OcTree> tree;
-    if (!run_both(graph, run, repeat, with_octomap, local_grid, &result, &map, &memory, &tree,
+    if (!run_both(graph, run, repeat, with_octomap, local_grid, simd, &result, &map, &memory, &tree,
                   &error)) {
       std::fprintf(stderr, "revisit-bench-map: %s %g m: %s\n", run.name.c_str(), run.res_m,
                    error.c_str());

@@ -204,7 +204,8 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   local_queued_ = 0;
   local_scan_all_ = false;
 #if defined(REVISIT_MAP_AVX2)
-  local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2");
+  local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2") &&
+                __builtin_cpu_supports("bmi2");
 #else
   local_simd_ = false;
 #endif
@@ -748,7 +749,7 @@ void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y,
 // + kNever instead, which leaves exactly kNever as VoxelRay's exhausted axis. The branch-free
 // choice is what pays: the scalar loop's time is in mispredicted axis choices. A lane whose ray
 // is done gets the next queued ray; the last rays finish in trace_local_resume.
-__attribute__((target("avx2"))) void DynamicMap::trace_local_batch() {
+__attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch() {
   constexpr int kLanes = 4;
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
