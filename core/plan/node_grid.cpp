@@ -306,6 +306,11 @@ float NodeGrid::gap2(float v, std::int32_t k) const {
 
 std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
                                std::uint32_t capacity, bool* truncated, NodeIndex* nearest) const {
+  if (!(radius_m >= 0.0f)) {  // no ball: no hits (a NaN or negative radius)
+    if (truncated != nullptr) *truncated = false;
+    if (nearest != nullptr) *nearest = this->nearest(p);
+    return 0;
+  }
   const float r2 = radius_m * radius_m;
   // Scan or walk cells: a cell visit costs about as much as scanning kScanNodesPerCell slots,
   // and a ball spans about 2 * radius / cell + 1 cells per axis (at most those of the
@@ -421,7 +426,9 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
       const float gxy = gx[i] + gy[j];
       if (gxy > r2) continue;
       // Dense mode: the cells of one (x, y) column are consecutive buckets.
-      const std::int32_t column = ((x - lo_.x) * dims_.y + (y - lo_.y)) * dims_.z - lo_.z;
+      // (Only computed in dense mode, where it cannot overflow.)
+      const std::int32_t column =
+          dense_ ? ((x - lo_.x) * dims_.y + (y - lo_.y)) * dims_.z - lo_.z : 0;
       for (std::int32_t k = 0; k < nz && !more; ++k) {
         if (gxy + gz[k] > r2) continue;
         const std::int32_t z = lo.z + k;

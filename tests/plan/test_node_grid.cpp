@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "core/common/rng.hpp"
@@ -169,6 +170,18 @@ TEST_P(GridFixture, InsertingTwiceOrRemovingTwiceChangesNothing) {
   EXPECT_EQ(grid.within({1.0f, 1.0f, 0.0f}, 0.1f, out, nullptr, 8), 0u);
   EXPECT_EQ(grid.within({0.0f, 0.0f, 0.0f}, 0.1f, out, nullptr, 8), 1u);  // the root stays
   EXPECT_EQ(grid.blocks_in_use(), 1u);
+}
+
+TEST_P(GridFixture, WithinANegativeOrNanRadiusFindsNothingButStillTheNearest) {
+  build(GetParam(), 1.0f);
+  grid.insert(tree.add_leaf(tree.root(), {0.5f, 0.0f, 0.0f}));
+  NodeIndex out[8];
+  float d2[8];
+  for (const float r : {-1.0f, NAN}) {
+    NodeIndex nearest = kNoNode;
+    EXPECT_EQ(grid.within({0.4f, 0.0f, 0.0f}, r, out, d2, 8, nullptr, &nearest), 0u);
+    EXPECT_EQ(nearest, grid.nearest({0.4f, 0.0f, 0.0f}));
+  }
 }
 
 // 1 and 64 buckets: hashed, cells alias; 4096: one bucket per cell of the bounds (dense).
