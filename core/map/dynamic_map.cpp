@@ -37,9 +37,27 @@ struct DynamicMap::LocalRay {
 };
 
 namespace {
+constexpr int kLaneCount = 4;  // 64-bit lanes of an AVX2 register
+}  // namespace
+
+// The SIMD kernel's lanes between batches of one scan (a ray keeps its lane until it is done).
+struct DynamicMap::LocalLanes {
+  double t[3][kLaneCount];
+  double dt[3][kLaneCount];
+  std::int64_t left[3][kLaneCount];
+  std::int64_t step[3][kLaneCount];
+  std::int64_t pos[3][kLaneCount];
+  std::int64_t rem[kLaneCount];   // steps left
+  std::int64_t hit[kLaneCount];   // the ray's end voxel gets a hit
+  std::int64_t busy[kLaneCount];  // a ray is in the lane
+};
+
+namespace {
 
 constexpr std::uint32_t kLocalBatch = 64;
 constexpr std::size_t kLocalRayBytes = 14 * 8;  // sizeof(DynamicMap::LocalRay)
+constexpr int kLanes = kLaneCount;
+constexpr std::size_t kLocalLanesBytes = 18 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
 constexpr std::uint32_t kNone = BlockIndex::kNone;
 constexpr std::uint32_t kMaxSession = 0xFFFFu;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
@@ -99,7 +117,7 @@ Layout layout_of(const MapConfig& c) {
                   (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
                   std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) +
                   local_blocks * kLocalBytesPerBlock +
-                  (local_blocks != 0 ? kLocalBatch * kLocalRayBytes : 0);
+                  (local_blocks != 0 ? kLocalBatch * kLocalRayBytes + kLocalLanesBytes : 0);
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
   l.valid = true;
@@ -178,8 +196,12 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   local_list_ = local_blocks != 0 ? arena.take_array<std::uint32_t>(local_blocks) : nullptr;
   local_dirty_ = local_blocks != 0 ? arena.take_array<std::uint8_t>(local_blocks) : nullptr;
   local_rays_ = local_blocks != 0 ? arena.take_array<LocalRay>(kLocalBatch) : nullptr;
-  if ((local_blocks != 0 && (local_masks_ == nullptr || local_list_ == nullptr ||
-                             local_dirty_ == nullptr || local_rays_ == nullptr)) ||
+  local_lanes_ = local_blocks != 0
+                     ? static_cast<LocalLanes*>(arena.take(sizeof(LocalLanes), kAlign))
+                     : nullptr;
+  if ((local_blocks != 0 &&
+       (local_masks_ == nullptr || local_list_ == nullptr || local_dirty_ == nullptr ||
+        local_rays_ == nullptr || local_lanes_ == nullptr)) ||
       voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
       slot_in_session_ == nullptr || session_blocks_ == nullptr || scan_blocks_ == nullptr ||
       (l.cache_size != 0 && (cache_keys_ == nullptr || cache_slots_ == nullptr)) ||
@@ -203,6 +225,13 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   local_active_ = false;
   local_queued_ = 0;
   local_scan_all_ = false;
+  if (local_lanes_ != nullptr) {
+    static_assert(sizeof(LocalLanes) == kLocalLanesBytes, "the lanes are part of the layout");
+    for (int lane = 0; lane < kLanes; ++lane) {
+      local_lanes_->rem[lane] = 0;
+      local_lanes_->busy[lane] = 0;
+    }
+  }
 #if defined(REVISIT_MAP_AVX2)
   local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2") &&
                 __builtin_cpu_supports("bmi2");
@@ -721,7 +750,7 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
     r.total += r.left[i];
   }
   r.hit = hit_end ? 1 : 0;
-  if (++local_queued_ == kLocalBatch) trace_local_batch();
+  if (++local_queued_ == kLocalBatch) trace_local_batch(false);
 }
 
 // VoxelRay's stepping from a queued ray's state at voxel (x, y, z) to its end, one voxel at a
@@ -743,89 +772,74 @@ void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y,
 }
 
 #if defined(REVISIT_MAP_AVX2)
-// Four queued rays at a time, one per 64-bit lane, with VoxelRay's choice made branch-free:
-// x where tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go
-// the same way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step
-// + kNever instead, which leaves exactly kNever as VoxelRay's exhausted axis. The branch-free
-// choice is what pays: the scalar loop's time is in mispredicted axis choices. A lane whose ray
-// is done gets the next queued ray; the last rays finish in trace_local_resume.
-__attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch() {
-  constexpr int kLanes = 4;
+// Four rays at a time, one per 64-bit lane, with VoxelRay's choice made branch-free: x where
+// tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go the same
+// way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step + kNever
+// instead, which leaves exactly kNever as VoxelRay's exhausted axis. The branch-free choice is
+// what pays: the scalar loop's time is in mispredicted axis choices. A lane whose ray is done
+// takes the next queued ray; lanes keep their rays across batches, and `finish` (end of the
+// scan) completes the last ones one by one.
+__attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool finish) {
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
   const std::int64_t ox = static_cast<std::int64_t>(local_origin_voxel_[0]);
   const std::int64_t oy = static_cast<std::int64_t>(local_origin_voxel_[1]);
   const std::int64_t oz = static_cast<std::int64_t>(local_origin_voxel_[2]);
-  alignas(32) double t[3][kLanes];
-  alignas(32) double dt[3][kLanes];
-  alignas(32) std::int64_t left[3][kLanes];
-  alignas(32) std::int64_t step[3][kLanes];
-  alignas(32) std::int64_t pos[3][kLanes];
-  std::int64_t rem[kLanes];
-  std::int32_t ray[kLanes];  // queued ray in the lane, -1 = none
+  LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
-  for (int l = 0; l < kLanes; ++l) {
-    rem[l] = 0;
-    ray[l] = -1;
-    for (int i = 0; i < 3; ++i) {
-      t[i][l] = VoxelRay::kNever;
-      dt[i][l] = 0.0;
-      left[i][l] = 0;
-      step[i][l] = 0;
-    }
-    pos[0][l] = ox;
-    pos[1][l] = oy;
-    pos[2][l] = oz;
-  }
   const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256i one = _mm256_set1_epi64x(1);
   const __m256i seven = _mm256_set1_epi64x(7);
   const __m256i dimv = _mm256_set1_epi64x(static_cast<std::int64_t>(local_dim_));
   std::uint64_t* const masks = local_masks_;
   for (;;) {
-    int live = 0;
+    int busy = 0;
     for (int l = 0; l < kLanes; ++l) {
-      while (rem[l] == 0) {
-        if (ray[l] >= 0) {  // finished: its end voxel gets the hit
-          if (local_rays_[ray[l]].hit != 0) mark_local(pos[0][l], pos[1][l], pos[2][l], 8);
-          ray[l] = -1;
-        }
-        if (next == n) break;
-        const LocalRay& r = local_rays_[next];
-        ray[l] = static_cast<std::int32_t>(next++);
-        for (int i = 0; i < 3; ++i) {
-          t[i][l] = r.t[i];
-          dt[i][l] = r.dt[i];
-          left[i][l] = r.left[i];
-          step[i][l] = r.step[i];
-        }
-        pos[0][l] = ox;
-        pos[1][l] = oy;
-        pos[2][l] = oz;
-        rem[l] = r.total;
+      if (L.busy[l] != 0 && L.rem[l] == 0) {  // done: its end voxel gets the hit
+        if (L.hit[l] != 0) mark_local(L.pos[0][l], L.pos[1][l], L.pos[2][l], 8);
+        L.busy[l] = 0;
       }
-      live += ray[l] >= 0 ? 1 : 0;
+      while (L.busy[l] == 0 && next < n) {
+        const LocalRay& r = local_rays_[next++];
+        for (int i = 0; i < 3; ++i) {
+          L.t[i][l] = r.t[i];
+          L.dt[i][l] = r.dt[i];
+          L.left[i][l] = r.left[i];
+          L.step[i][l] = r.step[i];
+        }
+        L.pos[0][l] = ox;
+        L.pos[1][l] = oy;
+        L.pos[2][l] = oz;
+        L.rem[l] = r.total;
+        L.hit[l] = r.hit;
+        L.busy[l] = 1;
+        if (r.total == 0) {  // no step: only the hit
+          if (r.hit != 0) mark_local(ox, oy, oz, 8);
+          L.busy[l] = 0;
+        }
+      }
+      busy += L.busy[l] != 0 ? 1 : 0;
     }
-    if (live < kLanes) break;
-    std::int64_t steps = rem[0];
-    for (int l = 1; l < kLanes; ++l) steps = rem[l] < steps ? rem[l] : steps;
-    for (int l = 0; l < kLanes; ++l) rem[l] -= steps;
-    __m256d tx = _mm256_load_pd(t[0]);
-    __m256d ty = _mm256_load_pd(t[1]);
-    __m256d tz = _mm256_load_pd(t[2]);
-    const __m256d dx = _mm256_load_pd(dt[0]);
-    const __m256d dy = _mm256_load_pd(dt[1]);
-    const __m256d dz = _mm256_load_pd(dt[2]);
-    __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(left[0]));
-    __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(left[1]));
-    __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(left[2]));
-    const __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(step[0]));
-    const __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(step[1]));
-    const __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(step[2]));
-    __m256i px = _mm256_load_si256(reinterpret_cast<const __m256i*>(pos[0]));
-    __m256i py = _mm256_load_si256(reinterpret_cast<const __m256i*>(pos[1]));
-    __m256i pz = _mm256_load_si256(reinterpret_cast<const __m256i*>(pos[2]));
+    if (busy < kLanes) break;  // the queue is empty
+    std::int64_t steps = L.rem[0];
+    for (int l = 1; l < kLanes; ++l) steps = L.rem[l] < steps ? L.rem[l] : steps;
+    for (int l = 0; l < kLanes; ++l) L.rem[l] -= steps;
+    __m256d tx = _mm256_load_pd(L.t[0]);
+    __m256d ty = _mm256_load_pd(L.t[1]);
+    __m256d tz = _mm256_load_pd(L.t[2]);
+    const __m256d dx = _mm256_load_pd(L.dt[0]);
+    const __m256d dy = _mm256_load_pd(L.dt[1]);
+    const __m256d dz = _mm256_load_pd(L.dt[2]);
+    __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[0]));
+    __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[1]));
+    __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[2]));
+    const __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.step[0]));
+    const __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.step[1]));
+    const __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.step[2]));
+    __m256i px = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pos[0]));
+    __m256i py = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pos[1]));
+    __m256i pz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pos[2]));
     for (std::int64_t s = 0; s < steps; ++s) {
       // Mark the current voxels: word (block * 16 + z % 8), bit (x % 8 + 8 (y % 8)).
       const __m256i block = _mm256_add_epi64(
@@ -870,30 +884,36 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch() {
       ty = _mm256_add_pd(ty, _mm256_and_pd(my, ddy));
       tz = _mm256_add_pd(tz, _mm256_and_pd(mz, ddz));
     }
-    _mm256_store_pd(t[0], tx);
-    _mm256_store_pd(t[1], ty);
-    _mm256_store_pd(t[2], tz);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(left[0]), lx);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(left[1]), ly);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(left[2]), lz);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(pos[0]), px);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(pos[1]), py);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(pos[2]), pz);
+    _mm256_store_pd(L.t[0], tx);
+    _mm256_store_pd(L.t[1], ty);
+    _mm256_store_pd(L.t[2], tz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[0]), lx);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[1]), ly);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[2]), lz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pos[0]), px);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pos[1]), py);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pos[2]), pz);
   }
-  // Fewer rays than lanes remain: finish them one by one.
+  if (!finish) return;
+  // The scan's last rays: finish them one by one.
   for (int l = 0; l < kLanes; ++l) {
-    if (ray[l] < 0) continue;
-    LocalRay& r = local_rays_[ray[l]];
+    if (L.busy[l] == 0) continue;
+    LocalRay r;
     for (int i = 0; i < 3; ++i) {
-      r.t[i] = t[i][l];
-      r.left[i] = left[i][l];
+      r.t[i] = L.t[i][l];
+      r.dt[i] = L.dt[i][l];
+      r.left[i] = L.left[i][l];
+      r.step[i] = L.step[i][l];
     }
-    r.total = rem[l];
-    trace_local_resume(r, pos[0][l], pos[1][l], pos[2][l]);
+    r.total = L.rem[l];
+    r.hit = L.hit[l];
+    trace_local_resume(r, L.pos[0][l], L.pos[1][l], L.pos[2][l]);
+    L.busy[l] = 0;
+    L.rem[l] = 0;
   }
 }
 #else
-void DynamicMap::trace_local_batch() {
+void DynamicMap::trace_local_batch(bool /*finish*/) {
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
@@ -1102,7 +1122,7 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     ++inserted;
   }
   if (local) {
-    if (local_queued_ != 0) trace_local_batch();
+    if (local_simd_) trace_local_batch(true);
     flush_local();
   }
   counters_.local_rays += local_rays;

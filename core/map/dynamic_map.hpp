@@ -233,7 +233,8 @@ class DynamicMap final : public OccupancyQuery {
   struct LocalRay;  // one ray queued for the SIMD kernel
   void queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
                    const std::int32_t kb[3], bool hit_end);
-  void trace_local_batch();
+  struct LocalLanes;  // the SIMD kernel's lanes
+  void trace_local_batch(bool finish);
   void trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y, std::int64_t z);
   void mark_local(std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t hit_words);
   void flush_local();
@@ -290,6 +291,7 @@ class DynamicMap final : public OccupancyQuery {
   bool local_simd_ = false;         // the SIMD kernel is used (config and CPU)
   bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush scans the whole grid
   LocalRay* local_rays_ = nullptr;  // kLocalBatch queued rays
+  LocalLanes* local_lanes_ = nullptr;
   std::uint32_t local_queued_ = 0;
   std::int32_t local_origin_voxel_[3] = {
       0, 0, 0};  // the origin voxel in grid coordinates  // the grid is usable for the current scan
