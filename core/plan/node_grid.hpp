@@ -39,11 +39,13 @@ class NodeGrid {
   void insert(NodeIndex node);
   void remove(NodeIndex node);
 
-  // Live nodes within radius_m of p (distance <= radius_m), in cell order, with their squared
-  // distances in out_d2 (if given). Keeps at most `capacity`; *truncated (if given) tells
+  // Live nodes within radius_m of p (distance <= radius_m), in cell order (slot order when the
+  // slots are scanned; either way a deterministic function of the grid's history), with their
+  // squared distances in out_d2 (if given). Keeps at most `capacity`; *truncated (if given) tells
   // whether more were in range. Visits the cells that intersect the ball. *nearest (if given)
   // receives what nearest(p) would return: the closest hit when all hits fit (then nothing
   // more is searched), otherwise it is found along (scans) or by nearest() afterwards.
+  // out and out_d2 must hold `capacity` entries; those past the count may be overwritten.
   std::uint32_t within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
                        std::uint32_t capacity, bool* truncated = nullptr,
                        NodeIndex* nearest = nullptr) const;
