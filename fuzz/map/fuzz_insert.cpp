@@ -155,7 +155,9 @@ void check_round_trip(const DynamicMap& m) {
 
 }  // namespace
 
-extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+// One pass over the input; `local_range_voxels` > 0 turns the dense per-scan grid on.
+static int run_input(const std::uint8_t* data, std::size_t size, float local_range_voxels,
+                     bool simd) {
   FuzzedDataProvider d(data, size);
   MapConfig config;
   config.resolution_m = pick_resolution(d);
@@ -167,6 +169,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   config.max_probe = d.ConsumeIntegralInRange<std::uint32_t>(0, 70);
   config.scan_block_capacity = d.ConsumeIntegralInRange<std::uint32_t>(0, 8);
   config.block_cache_bits = d.ConsumeIntegralInRange<std::uint32_t>(0, 3);
+  config.local_range_m = local_range_voxels * config.resolution_m;
+  config.local_simd = simd;
 
   const std::size_t need = DynamicMap::required_bytes(config);
   static std::vector<std::uint8_t> buffer;  // reused: the map needs no zeroed memory
@@ -321,5 +325,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   if (!m.in_session()) check_round_trip(m);
+  return 0;
+}
+
+// Every input runs twice: with the hashed scratch only, and with the dense per-scan grid (the
+// SIMD kernel where the CPU has it on odd sizes, the scalar grid loop on even ones); both must
+// agree with the reference map.
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  run_input(data, size, 0.0f, false);
+  run_input(data, size, 12.0f, (size & 1u) != 0u);
   return 0;
 }
