@@ -92,6 +92,15 @@ int run(CommandContext& context) {
           ? static_cast<std::uint64_t>(flags.get_int("max-blocks"))
           : std::min<std::uint64_t>(blocks_for(layout, res_m, max_range_m), 1u << 20);
   config.block_capacity = static_cast<std::uint32_t>(std::max<std::uint64_t>(wanted, 1));
+  // The dense per-scan grid (rays within max range of their origin trace without block
+  // look-ups) when it costs at most 64 MiB more than the map without it.
+  {
+    map::MapConfig with_grid = config;
+    with_grid.local_range_m = static_cast<float>(max_range_m);
+    const std::size_t plain = map::DynamicMap::required_bytes(config);
+    const std::size_t dense = map::DynamicMap::required_bytes(with_grid);
+    if (plain != 0 && dense != 0 && dense - plain <= (std::size_t{64} << 20)) config = with_grid;
+  }
   const std::size_t bytes = map::DynamicMap::required_bytes(config);
   if (bytes == 0) return failure(context, "invalid map configuration");
   std::unique_ptr<std::uint8_t[]> memory(new (std::nothrow) std::uint8_t[bytes]);
