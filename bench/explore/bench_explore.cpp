@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
                                 {0.0f, 3.5f, 1.2f},
                                 {-1.0f, -1.0f, 1.0f}};
   // The drone has flown to each start, so the space its body occupies is known free (the mission's
-  // session controller clears a 0.8 m sphere; dense rays here leave no gap): without this no edge leaves the root.
+  // session controller clears a 0.8 m sphere; dense rays here leave no gap): without this no edge
+  // leaves the root.
   for (const plan::Vec3f& p : starts) {
     std::vector<float> pts;
     Rng dirs(7);
@@ -159,10 +160,7 @@ int main(int argc, char** argv) {
     const auto t1 = Clock::now();
     ms.push_back(ms_between(t0, t1));
     if (i < 5) {
-      const plan::Vec3f q = starts[i % 5];
-      std::printf("replan %d from start %d: %u nodes, %.1f ms; short edge free %d, state %d\n", i, i % 5,
-                  r.nodes, ms.back(), int(checker.edge_free(q, q + plan::Vec3f{0.05f, 0.0f, 0.0f})),
-                  int(dmap->state(map::VoxelKey{int(std::floor(q.x * 10)), int(std::floor(q.y * 10)), int(std::floor(q.z * 10))})));
+      std::printf("replan %d from start %d: %u nodes, %.1f ms\n", i, i % 5, r.nodes, ms.back());
     }
     nodes += r.nodes;
     evaluations += r.gains_evaluated;

@@ -355,6 +355,15 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   bool near = true;
   std::uint32_t n = 0;
   float t = 0.0f;
+  // One traversal step: into the next voxel along the axis whose boundary comes first.
+  auto advance = [&]() {
+    int axis = t_max[0] < t_max[1] ? 0 : 1;
+    if (t_max[2] < t_max[axis]) axis = 2;
+    t = t_max[axis];
+    t_max[axis] += t_delta[axis];
+    key[axis] += step[axis];
+    return axis;
+  };
   while (t < t_end) {
     if (near && !(t < near_t)) near = false;  // t only grows: nothing is shared from here on
     if (block == nullptr && !near) {
@@ -364,11 +373,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       bool wrapped = false;
       do {
         ++k;
-        int axis = t_max[0] < t_max[1] ? 0 : 1;
-        if (t_max[2] < t_max[axis]) axis = 2;
-        t = t_max[axis];
-        t_max[axis] += t_delta[axis];
-        key[axis] += step[axis];
+        const int axis = advance();
         wrapped = (key[axis] & 7) == block_wrap[axis];
       } while (!wrapped && t < t_end);
       n += k;
@@ -429,11 +434,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
         }
       }
     }
-    int axis = t_max[0] < t_max[1] ? 0 : 1;
-    if (t_max[2] < t_max[axis]) axis = 2;
-    t = t_max[axis];
-    t_max[axis] += t_delta[axis];
-    key[axis] += step[axis];
+    const int axis = advance();
     near_idx += near_step[axis];
     local += local_step[axis];
     if ((key[axis] & 7) == block_wrap[axis]) {

@@ -231,7 +231,7 @@ void NodeGrid::insert(NodeIndex node) {
   const std::int32_t bucket = bucket_of(c.x, c.y, c.z);
   std::uint16_t b = first_block(bucket, key, nullptr);
   if (b == kNoBlock || blocks_[b].count == kBlockSlots) {
-    // A new first block for the cell, at the head of the bucket's chain.
+    // A further first block for the cell, at the head of the bucket's chain.
     if (free_blocks_ != kNoBlock) {
       b = free_blocks_;
       free_blocks_ = blocks_[b].next;
