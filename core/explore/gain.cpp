@@ -11,8 +11,19 @@ constexpr float kTwoPi = 6.28318530717959f;
 constexpr float kMaxBinRad = 10.0f * kPi / 180.0f + 1.0e-6f;
 constexpr std::uint32_t kSigmaEntries = 256;
 constexpr std::uint32_t kMaxInflation = 16;
-constexpr float kHuge = 3.0e38f;
 constexpr std::uint32_t kFarVoxel = 0xFFFFFFFFu;  // beyond the near field: never shared
+
+// Ray parameters in fixed point: voxel units with 32 fraction bits. Integer compares and
+// selects keep the traversal's loop-carried chain to a few cycles per step; with float state
+// each step waits on a compare, a data-dependent branch and a store-to-load round trip.
+using RayTime = std::uint64_t;
+constexpr double kRayTimeOne = 4294967296.0;  // 2^32
+constexpr float kRayTimeMax = 1073741824.0f;  // 2^30 voxels: far beyond any range
+
+RayTime to_ray_time(float t) {
+  const float c = t < 0.0f ? 0.0f : (t > kRayTimeMax ? kRayTimeMax : t);
+  return static_cast<RayTime>(static_cast<double>(c) * kRayTimeOne);
+}
 
 float wrap_pi(float a) {
   while (a > kPi) a -= kTwoPi;
@@ -277,36 +288,36 @@ const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32
 float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                               const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
   const float* d = dirs_ + 3u * ray;
-  std::int32_t key[3] = {okey[0], okey[1], okey[2]};
   std::int32_t step[3];
-  float t_max[3];
-  float t_delta[3];
-  const std::int32_t side = static_cast<std::int32_t>(near_side_);
-  const std::int32_t stride[3] = {1, side, side * side};
-  std::int32_t near_step[3];   // change of the near-field index per step along each axis
-  std::int32_t block_wrap[3];  // local coordinate that means "entered the next block"
-  std::int32_t local_step[3];  // change of the in-block voxel index per step along each axis
+  RayTime t_max[3];
+  RayTime t_delta[3];
   for (int a = 0; a < 3; ++a) {
     if (d[a] > 1.0e-9f) {
       step[a] = 1;
-      t_delta[a] = 1.0f / d[a];
-      t_max[a] = (static_cast<float>(key[a] + 1) - origin[a]) / d[a];
+      t_delta[a] = to_ray_time(1.0f / d[a]);
+      t_max[a] = to_ray_time((static_cast<float>(okey[a] + 1) - origin[a]) / d[a]);
     } else if (d[a] < -1.0e-9f) {
       step[a] = -1;
-      t_delta[a] = -1.0f / d[a];
-      t_max[a] = (static_cast<float>(key[a]) - origin[a]) / d[a];
+      t_delta[a] = to_ray_time(-1.0f / d[a]);
+      t_max[a] = to_ray_time((static_cast<float>(okey[a]) - origin[a]) / d[a]);
     } else {
       step[a] = 0;
-      t_delta[a] = kHuge;
-      t_max[a] = kHuge;
+      t_delta[a] = to_ray_time(kRayTimeMax);
+      t_max[a] = to_ray_time(kRayTimeMax);
     }
-    near_step[a] = step[a] * stride[a];
-    block_wrap[a] = step[a] > 0 ? 0 : 7;
   }
-  local_step[0] = step[0];
-  local_step[1] = step[1] * 8;
-  local_step[2] = step[2] * 64;
-  const float near_t = near_radius_m_ * inv_res_;
+  const std::int32_t side = static_cast<std::int32_t>(near_side_);
+  RayTime tx = t_max[0], ty = t_max[1], tz = t_max[2];
+  const RayTime dtx = t_delta[0], dty = t_delta[1], dtz = t_delta[2];
+  std::int32_t kx = okey[0], ky = okey[1], kz = okey[2];
+  const std::int32_t sx = step[0], sy = step[1], sz = step[2];
+  // Change of the near-field index and of the in-block index per step along each axis, and
+  // the local coordinate that means "entered the next block" (0 going up, 7 going down).
+  const std::int32_t nsx = sx, nsy = sy * side, nsz = sz * side * side;
+  const std::int32_t lsx = sx, lsy = sy * 8, lsz = sz * 64;
+  const std::int32_t wx = sx > 0 ? 0 : 7, wy = sy > 0 ? 0 : 7, wz = sz > 0 ? 0 : 7;
+  const RayTime near_t = to_ray_time(near_radius_m_ * inv_res_);
+  const RayTime end_t = to_ray_time(t_end);
   const bool unknown_on = config_.unknown_on;
   const bool dynamic_on = config_.dynamic_on;
   const bool revisit_on = config_.revisit_on;
@@ -348,23 +359,36 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   constexpr std::uint32_t kNever = 0xFFFFFFFFu;
   std::uint32_t next_commit = kNever;
   const map::Voxel* block = origin_block_;
-  // In-block index of key (map::local_index), kept up to date step by step.
-  auto local_of = [&]() { return (key[0] & 7) | ((key[1] & 7) << 3) | ((key[2] & 7) << 6); };
+  // In-block index of the key (map::local_index), kept up to date step by step.
+  auto local_of = [&]() { return (kx & 7) | ((ky & 7) << 3) | ((kz & 7) << 6); };
   std::int32_t local = local_of();
   std::int32_t near_idx = near_origin_index_;
   bool near = true;
   std::uint32_t n = 0;
-  float t = 0.0f;
-  // One traversal step: into the next voxel along the axis whose boundary comes first.
+  RayTime t = 0;
+  // One traversal step into the next voxel along the axis whose boundary comes first (ties:
+  // x before y, then the lower of those before z). Returns whether it entered the next block.
   auto advance = [&]() {
-    int axis = t_max[0] < t_max[1] ? 0 : 1;
-    if (t_max[2] < t_max[axis]) axis = 2;
-    t = t_max[axis];
-    t_max[axis] += t_delta[axis];
-    key[axis] += step[axis];
-    return axis;
+    const bool x_first = tx < ty;
+    const RayTime t_xy = x_first ? tx : ty;
+    const bool on_z = tz < t_xy;
+    const bool on_x = x_first && !on_z;
+    const bool on_y = !x_first && !on_z;
+    t = on_z ? tz : t_xy;
+    tx += dtx & (RayTime{0} - RayTime{on_x});
+    ty += dty & (RayTime{0} - RayTime{on_y});
+    tz += dtz & (RayTime{0} - RayTime{on_z});
+    const std::int32_t mx = -static_cast<std::int32_t>(on_x);
+    const std::int32_t my = -static_cast<std::int32_t>(on_y);
+    const std::int32_t mz = -static_cast<std::int32_t>(on_z);
+    kx += sx & mx;
+    ky += sy & my;
+    kz += sz & mz;
+    near_idx += (nsx & mx) + (nsy & my) + (nsz & mz);
+    local += (lsx & mx) + (lsy & my) + (lsz & mz);
+    return (on_x & ((kx & 7) == wx)) | (on_y & ((ky & 7) == wy)) | (on_z & ((kz & 7) == wz));
   };
-  while (t < t_end) {
+  while (t < end_t) {
     if (near && !(t < near_t)) near = false;  // t only grows: nothing is shared from here on
     if (block == nullptr && !near) {
       // An unobserved block is unknown throughout and, beyond the near field, shares no voxel
@@ -373,12 +397,11 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       bool wrapped = false;
       do {
         ++k;
-        const int axis = advance();
-        wrapped = (key[axis] & 7) == block_wrap[axis];
-      } while (!wrapped && t < t_end);
+        wrapped = advance();
+      } while (!wrapped && t < end_t);
       n += k;
       if (unknown_on) sum += w_unknown * static_cast<float>(k);
-      if (wrapped && t < t_end) block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
+      if (wrapped && t < end_t) block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3);
       local = local_of();
       continue;
     }
@@ -434,11 +457,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
         }
       }
     }
-    const int axis = advance();
-    near_idx += near_step[axis];
-    local += local_step[axis];
-    if ((key[axis] & 7) == block_wrap[axis]) {
-      block = lookup_block(map, key[0] >> 3, key[1] >> 3, key[2] >> 3);
+    if (advance()) {
+      block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3);
       local = local_of();
     }
   }
