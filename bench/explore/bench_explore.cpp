@@ -89,9 +89,10 @@ int main(int argc, char** argv) {
   for (int session = 0; session < 2; ++session) {
     dmap->begin_session();
     for (int k = 0; k < 12; ++k) scan(*dmap, cam, 0.0f, 0.0f, 1.0f, float(k) * pi / 6.0f);
-    for (float x = 0.5f; x < 7.0f; x += 0.5f) scan(*dmap, cam, x, 0.0f, 1.1f, 0.0f);
+    // Through the east door (y 1.05..2.05) and, in session 2, the north door (x -1.95..-0.95).
+    for (float x = 0.5f; x < 7.0f; x += 0.5f) scan(*dmap, cam, x, 1.55f, 1.1f, 0.0f);
     if (session == 1) {
-      for (float y = 0.5f; y < 7.0f; y += 0.5f) scan(*dmap, cam, 0.0f, y, 1.2f, pi / 2.0f);
+      for (float y = 0.5f; y < 7.0f; y += 0.5f) scan(*dmap, cam, -1.45f, y, 1.2f, pi / 2.0f);
     }
     dmap->end_session();
   }

@@ -1,5 +1,6 @@
 #include "core/explore/explorer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace revisit::explore {
@@ -12,7 +13,8 @@ std::size_t Explorer::required_bytes(const ExplorerConfig& c, float resolution_m
   if (gain == 0 || !plan::RrtStar::config_valid(c.planner)) return 0;
   return plan::RrtStar::required_bytes(c.planner) + gain +
          2 * sizeof(plan::NodeIndex) * c.planner.capacity +
-         sizeof(plan::Vec3f) * c.blacklist_capacity + 3 * kPad;
+         sizeof(std::uint64_t) * c.planner.capacity + sizeof(plan::Vec3f) * c.blacklist_capacity +
+         4 * kPad;
 }
 
 Status Explorer::init(const ExplorerConfig& config, float resolution_m, MemoryArena& arena,
@@ -31,9 +33,12 @@ Status Explorer::init(const ExplorerConfig& config, float resolution_m, MemoryAr
   if (s != Status::kOk) return s;
   order_ = arena.take_array<plan::NodeIndex>(config.planner.capacity);
   branch_ = arena.take_array<plan::NodeIndex>(config.planner.capacity);
+  gain_order_ = arena.take_array<std::uint64_t>(config.planner.capacity);
   blacklist_ =
       arena.take_array<plan::Vec3f>(config.blacklist_capacity == 0 ? 1 : config.blacklist_capacity);
-  if (order_ == nullptr || branch_ == nullptr || blacklist_ == nullptr) return Status::kCapacity;
+  if (order_ == nullptr || branch_ == nullptr || gain_order_ == nullptr || blacklist_ == nullptr) {
+    return Status::kCapacity;
+  }
   config_ = config;
   checker_ = checker;
   map_ = map;
@@ -104,9 +109,11 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
   // Gains of every node on the current map (the kept branch too: the map changed under it).
   const plan::NodeTree& tree = planner_.tree();
   gain_.hold_blocks(true);  // the map does not change during the loop
-  for (std::uint32_t s = 0; s < tree.slot_count(); ++s) {
-    const plan::NodeIndex i = static_cast<plan::NodeIndex>(s);
-    if (!tree.live(i)) continue;
+  // Nodes in Z-order of their 1 m cells: consecutive views then read mostly the same map
+  // blocks, which stay in cache (slot order is random in space). Gains do not depend on order.
+  const std::uint32_t count = sort_nodes_by_cell(tree);
+  for (std::uint32_t k = 0; k < count; ++k) {
+    const plan::NodeIndex i = static_cast<plan::NodeIndex>(gain_order_[k] & 0xFFFFu);
     float g = 0.0f;
     float yaw = tree.node(i).yaw_rad;
     if (i != tree.root() && !blacklisted(tree.node(i).position)) {
@@ -139,6 +146,31 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
   best_ = out->best;
   planner_.set_protected(best_);
   return Status::kOk;
+}
+
+// Fills gain_order_ with (Z-order key of the node's 1 m cell around the root << 16 | slot) for
+// every live node, sorted; returns how many.
+std::uint32_t Explorer::sort_nodes_by_cell(const plan::NodeTree& tree) {
+  const plan::Vec3f o = tree.node(tree.root()).position;
+  auto cell = [](float v) -> std::uint64_t {
+    const float c = std::floor(v) + 512.0f;  // 1 m cells, 1024 of them per axis
+    return c < 0.0f ? 0u : (c > 1023.0f ? 1023u : static_cast<std::uint64_t>(c));
+  };
+  auto spread = [](std::uint64_t v) {  // bit k of v to bit 2k
+    std::uint64_t r = 0;
+    for (std::uint32_t b = 0; b < 10; ++b) r |= ((v >> b) & 1u) << (2u * b);
+    return r;
+  };
+  std::uint32_t count = 0;
+  for (std::uint32_t s = 0; s < tree.slot_count(); ++s) {
+    const plan::NodeIndex i = static_cast<plan::NodeIndex>(s);
+    if (!tree.live(i)) continue;
+    const plan::Vec3f p = tree.node(i).position;
+    const std::uint64_t z = spread(cell(p.x - o.x)) | (spread(cell(p.y - o.y)) << 1u);
+    gain_order_[count++] = (z << 16u) | s;
+  }
+  std::sort(gain_order_, gain_order_ + count);
+  return count;
 }
 
 // Scores in breadth-first order, so that a parent is always scored before its children.

@@ -94,6 +94,7 @@ class Explorer {
 
  private:
   bool blacklisted(const plan::Vec3f& p) const;
+  std::uint32_t sort_nodes_by_cell(const plan::NodeTree& tree);
   void score_tree(ReplanResult* out);
 
   ExplorerConfig config_{};
@@ -103,6 +104,7 @@ class Explorer {
   GainEvaluator gain_;
   plan::NodeIndex* order_ = nullptr;   // breadth-first order scratch, capacity entries
   plan::NodeIndex* branch_ = nullptr;  // branch scratch, capacity entries
+  std::uint64_t* gain_order_ = nullptr;  // gain evaluation order, capacity entries
   plan::Vec3f* blacklist_ = nullptr;
   std::uint32_t blacklist_count_ = 0;
   plan::NodeIndex target_ = plan::kNoNode;
