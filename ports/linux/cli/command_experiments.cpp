@@ -169,7 +169,7 @@ int run(CommandContext& context) {
           return fixed(n.region_voxel_rates.count(g) ? n.region_voxel_rates.at(g) : NAN);
         });
       }
-      row("detection latency, median sessions (changes)", [](const RunNumbers& n) {
+      row("detection latency, median sessions, fractional (changes)", [](const RunNumbers& n) {
         return n.latency_count
                    ? fixed(n.latency_median, 1) + " (" + std::to_string(n.latency_count) + ")"
                    : std::string("-");

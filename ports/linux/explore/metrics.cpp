@@ -106,6 +106,14 @@ bool MissionMetrics::index_of(const map::VoxelKey& k, std::size_t* idx) const {
   return true;
 }
 
+map::VoxelKey MissionMetrics::key_of_index(std::size_t idx) const {
+  const std::size_t plane = std::size_t(nx_) * std::size_t(ny_);
+  const int z = int(idx / plane);
+  const int y = int((idx % plane) / std::size_t(nx_));
+  const int x = int(idx % std::size_t(nx_));
+  return {k0_.x + x, k0_.y + y, k0_.z + z};
+}
+
 void MissionMetrics::session_start(const map::DynamicMap& map, const sim::World& world,
                                    int session) {
   truth_ = static_;
@@ -142,7 +150,25 @@ void MissionMetrics::session_start(const map::DynamicMap& map, const sim::World&
   sessions_.push_back(numbers);
 }
 
-void MissionMetrics::session_end(const map::DynamicMap& map, int session) {
+bool MissionMetrics::box_observed(const Box& b, const std::vector<std::uint8_t>& seen) const {
+  std::size_t n = 0;
+  for (std::size_t idx : b.shell) n += seen[idx];
+  return !b.shell.empty() && double(n) >= box_share_ * double(b.shell.size());
+}
+
+void MissionMetrics::session_progress(const map::DynamicMap& map, int session,
+                                      double elapsed_s) {
+  for (Box& b : boxes_) {
+    if (b.pending.empty() || b.observed_at_s >= 0.0 || b.shell.empty()) continue;
+    std::size_t n = 0;
+    for (std::size_t idx : b.shell) {
+      n += map.info(key_of_index(idx)).last_seen_session == std::uint32_t(session) ? 1u : 0u;
+    }
+    if (double(n) >= box_share_ * double(b.shell.size())) b.observed_at_s = elapsed_s;
+  }
+}
+
+void MissionMetrics::session_end(const map::DynamicMap& map, int session, double duration_s) {
   std::vector<std::uint8_t> seen(visits_.size(), 0);
   std::uint64_t observed = 0;
   map.for_each_known_voxel([&](const map::VoxelKey& k, const map::Voxel& v) {
@@ -164,10 +190,16 @@ void MissionMetrics::session_end(const map::DynamicMap& map, int session) {
     }
   }
   for (Box& b : boxes_) {
-    std::size_t n = 0;
-    for (std::size_t idx : b.shell) n += seen[idx];
-    if (b.shell.empty() || double(n) < box_share_ * double(b.shell.size())) continue;
-    for (int k : b.pending) latencies_.push_back(session - k + 1);
+    const double at_s = b.observed_at_s;
+    b.observed_at_s = -1.0;
+    if (!box_observed(b, seen)) continue;
+    // Seen by the end but not noted on the way (no progress call): counts as the whole session.
+    const double share =
+        at_s >= 0.0 && duration_s > 0.0 ? std::min(1.0, std::max(0.0, at_s / duration_s)) : 1.0;
+    for (int k : b.pending) {
+      latencies_.push_back(double(session - k) + share);
+      latencies_whole_.push_back(session - k + 1);
+    }
     b.pending.clear();
   }
 }

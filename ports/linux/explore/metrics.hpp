@@ -21,8 +21,12 @@ class MissionMetrics {
   // After the world was redrawn, before the session: staleness and calibration of the map
   // against the world as it is now; registers which dynamic boxes changed.
   void session_start(const map::DynamicMap& map, const sim::World& world, int session);
-  // After end_session(): visitation of voxels, regions and boxes in `session`.
-  void session_end(const map::DynamicMap& map, int session);
+  // During the session, after scans: notes when each changed box is first re-observed
+  // (elapsed_s since the session began), for the change-detection latency.
+  void session_progress(const map::DynamicMap& map, int session, double elapsed_s);
+  // After end_session(): visitation of voxels, regions and boxes in `session`, which lasted
+  // duration_s.
+  void session_end(const map::DynamicMap& map, int session, double duration_s);
 
   struct SessionNumbers {
     double staleness = 0.0;  // share of compared known voxels that are wrong now
@@ -38,7 +42,12 @@ class MissionMetrics {
   // thesis's heat maps colour, averaged over the region).
   std::map<std::string, double> region_voxel_rates() const;
   std::string dynamic_region() const { return dynamic_region_; }    // "" if no dynamic box
-  const std::vector<int>& latencies() const { return latencies_; }  // sessions, 1 = same session
+  // Change-detection latency in sessions: whole sessions between the change and the session
+  // that re-observed the box, plus the share of that session flown until it did (0.25: a
+  // quarter into the first session after the change).
+  const std::vector<double>& latencies() const { return latencies_; }
+  // The same in whole sessions (1 = re-observed in the first session after the change).
+  const std::vector<int>& latencies_whole() const { return latencies_whole_; }
   int unresolved_changes() const;
   double staleness_mean() const;
   double brier_fo() const { return brier_fo_n_ ? brier_fo_sum_ / double(brier_fo_n_) : 0.0; }
@@ -75,7 +84,9 @@ class MissionMetrics {
     bool present_before = false;
     bool seen_once = false;
     std::vector<int> pending;  // sessions of unobserved changes
+    double observed_at_s = -1.0;  // when it was re-observed in this session (-1: not yet)
   };
+  bool box_observed(const Box& b, const std::vector<std::uint8_t>& seen) const;
   std::vector<std::size_t> dynamic_box_index_;
   std::vector<Box> boxes_;
   struct Region {
@@ -86,7 +97,8 @@ class MissionMetrics {
   std::vector<Region> regions_;
   std::string dynamic_region_;
   std::vector<SessionNumbers> sessions_;
-  std::vector<int> latencies_;
+  std::vector<double> latencies_;
+  std::vector<int> latencies_whole_;
   double brier_fo_sum_ = 0.0, brier_of_sum_ = 0.0;
   std::uint64_t brier_fo_n_ = 0, brier_of_n_ = 0;
   int sessions_ended_ = 0;

@@ -140,9 +140,14 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     }
     const double start_s = clock.now_s();
     unsigned replans_seen = 0;
+    unsigned scans_seen = 0;
     while (controller->in_session()) {
       controller->step(plan_rng);
       const explore::SessionStats& st = controller->stats();
+      if (st.scans != scans_seen) {
+        scans_seen = st.scans;
+        metrics.session_progress(*dmap, session, clock.now_s() - start_s);
+      }
       if (st.replans != replans_seen) {
         replans_seen = st.replans;
         result->replan_ms.push_back(st.last_replan_us * 1e-3);
@@ -172,7 +177,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     rec.state = rec.timed_out ? "timed out" : explore::session_state_name(controller->state());
     rec.collisions = drone.stats().collisions - collisions_before;
     collisions_before = drone.stats().collisions;
-    metrics.session_end(*dmap, session);
+    metrics.session_end(*dmap, session, rec.duration_s);
     rec.known_voxels = dmap->stats().known_voxels;
     rec.explored_m3 = double(rec.known_voxels) * std::pow(double(cfg.map.resolution_m), 3);
     rec.observed_voxels = metrics.per_session().back().observed;
@@ -188,6 +193,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
   result->region_voxel_rates = metrics.region_voxel_rates();
   result->dynamic_region = metrics.dynamic_region();
   result->latencies = metrics.latencies();
+  result->latencies_whole = metrics.latencies_whole();
   result->unresolved_changes = metrics.unresolved_changes();
   result->staleness_mean = metrics.staleness_mean();
   result->brier_fo = metrics.brier_fo();

@@ -34,7 +34,8 @@ struct MissionResult {
   std::map<std::string, double> regions;
   std::map<std::string, double> region_voxel_rates;
   std::string dynamic_region;
-  std::vector<int> latencies;
+  std::vector<double> latencies;     // sessions, fractional (MissionMetrics::latencies)
+  std::vector<int> latencies_whole;  // whole sessions, 1 = the first session after the change
   int unresolved_changes = 0;
   double staleness_mean = 0, brier_fo = 0, brier_of = 0;
   std::uint64_t brier_fo_count = 0, brier_of_count = 0;

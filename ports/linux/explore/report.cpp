@@ -96,6 +96,11 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
   o << "  \"detection_latency_sessions\": {\"median\": " << (l.count ? num(l.median) : "null")
     << ", \"p90\": " << (l.count ? num(l.p90) : "null") << ", \"count\": " << l.count
     << ", \"unresolved\": " << r.unresolved_changes << "},\n";
+  std::vector<double> whole(r.latencies_whole.begin(), r.latencies_whole.end());
+  const Summary lw = summarise(whole);
+  o << "  \"detection_latency_whole_sessions\": {\"median\": "
+    << (lw.count ? num(lw.median) : "null") << ", \"p90\": " << (lw.count ? num(lw.p90) : "null")
+    << ", \"count\": " << lw.count << "},\n";
   o << "  \"staleness_mean\": " << num(r.staleness_mean) << ",\n";
   o << "  \"brier_p_fo\": " << num(r.brier_fo) << ",\n";
   o << "  \"brier_p_of\": " << num(r.brier_of) << ",\n";
@@ -210,15 +215,22 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
     const Summary p = summarise(r.replan_ms);
     std::vector<double> lat(r.latencies.begin(), r.latencies.end());
     const Summary l = summarise(lat);
+    std::vector<double> whole(r.latencies_whole.begin(), r.latencies_whole.end());
+    const Summary lw = summarise(whole);
     f << "# Exploration: " << label.title << "\n\n";
     f << "Reproduce: `" << label.flags << "`\n\n";
     f << "| | |\n|---|---|\n";
     f << "| sessions | " << r.sessions << " |\n";
     f << "| collisions | " << r.collisions << " |\n";
     f << "| return home | " << num(100.0 * r.return_home_rate) << "% |\n";
-    f << "| change-detection latency (sessions, 1 = seen in the session of the change) | median "
+    f << "| change-detection latency (sessions: whole sessions before the one that re-observed "
+         "the box, plus the share of that session flown until it did) | median "
       << (l.count ? num(l.median) : "-") << ", p90 " << (l.count ? num(l.p90) : "-") << " over "
       << l.count << " changes (" << r.unresolved_changes << " not yet re-observed) |\n";
+    f << "| the same in whole sessions (1 = re-observed in the first session after the change) | "
+         "median "
+      << (lw.count ? num(lw.median) : "-") << ", p90 " << (lw.count ? num(lw.p90) : "-")
+      << " |\n";
     f << "| staleness (share of known voxels wrong at session start, mean) | "
       << num(r.staleness_mean) << " |\n";
     f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
