@@ -102,8 +102,8 @@ class Explorer {
   const VoxelSource* map_ = nullptr;
   plan::RrtStar planner_;
   GainEvaluator gain_;
-  plan::NodeIndex* order_ = nullptr;   // breadth-first order scratch, capacity entries
-  plan::NodeIndex* branch_ = nullptr;  // branch scratch, capacity entries
+  plan::NodeIndex* order_ = nullptr;     // breadth-first order scratch, capacity entries
+  plan::NodeIndex* branch_ = nullptr;    // branch scratch, capacity entries
   std::uint64_t* gain_order_ = nullptr;  // gain evaluation order, capacity entries
   plan::Vec3f* blacklist_ = nullptr;
   std::uint32_t blacklist_count_ = 0;

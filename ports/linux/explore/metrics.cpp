@@ -156,8 +156,7 @@ bool MissionMetrics::box_observed(const Box& b, const std::vector<std::uint8_t>&
   return !b.shell.empty() && double(n) >= box_share_ * double(b.shell.size());
 }
 
-void MissionMetrics::session_progress(const map::DynamicMap& map, int session,
-                                      double elapsed_s) {
+void MissionMetrics::session_progress(const map::DynamicMap& map, int session, double elapsed_s) {
   for (Box& b : boxes_) {
     if (b.pending.empty() || b.observed_at_s >= 0.0 || b.shell.empty()) continue;
     std::size_t n = 0;

@@ -41,7 +41,7 @@ class MissionMetrics {
   // Mean over a region's voxels of the share of sessions in which each was observed (what the
   // thesis's heat maps colour, averaged over the region).
   std::map<std::string, double> region_voxel_rates() const;
-  std::string dynamic_region() const { return dynamic_region_; }    // "" if no dynamic box
+  std::string dynamic_region() const { return dynamic_region_; }  // "" if no dynamic box
   // Change-detection latency in sessions: whole sessions between the change and the session
   // that re-observed the box, plus the share of that session flown until it did (0.25: a
   // quarter into the first session after the change).
@@ -83,7 +83,7 @@ class MissionMetrics {
     std::vector<std::size_t> shell;   // of those, within one voxel of the surface
     bool present_before = false;
     bool seen_once = false;
-    std::vector<int> pending;  // sessions of unobserved changes
+    std::vector<int> pending;     // sessions of unobserved changes
     double observed_at_s = -1.0;  // when it was re-observed in this session (-1: not yet)
   };
   bool box_observed(const Box& b, const std::vector<std::uint8_t>& seen) const;

@@ -229,8 +229,7 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
       << l.count << " changes (" << r.unresolved_changes << " not yet re-observed) |\n";
     f << "| the same in whole sessions (1 = re-observed in the first session after the change) | "
          "median "
-      << (lw.count ? num(lw.median) : "-") << ", p90 " << (lw.count ? num(lw.p90) : "-")
-      << " |\n";
+      << (lw.count ? num(lw.median) : "-") << ", p90 " << (lw.count ? num(lw.p90) : "-") << " |\n";
     f << "| staleness (share of known voxels wrong at session start, mean) | "
       << num(r.staleness_mean) << " |\n";
     f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
