@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <type_traits>
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -71,6 +70,14 @@ std::uint32_t lane_bits(I4 a, I4 b) {
 #endif
 }
 
+bool any_lane(I4 m) {
+#if defined(__SSE2__)
+  return _mm_movemask_ps(reinterpret_cast<__m128>(m)) != 0;
+#else
+  return (m[0] | m[1] | m[2] | m[3]) != 0;
+#endif
+}
+
 std::uint32_t lowest_bit(std::uint32_t bits) {
   return static_cast<std::uint32_t>(__builtin_ctz(bits));
 }
@@ -98,6 +105,38 @@ NodeIndex closest_hit(const NodeIndex* nodes, const float* d2, std::uint32_t n) 
     best = key < best ? key : best;
   }
   return static_cast<NodeIndex>(best & 0xFFFFu);
+}
+
+// The scan's pass over n slots (whole steps): writes the index of every step with a slot within
+// r2 to hits, its squared distances to hit_d2 (kStep per noted step), and returns their count.
+// kTrack: also each step's lane minima (of its two vectors) to mins, and the least of them to
+// *least; p must be finite then (no NaN distance), so that a lane minimum is within r2 exactly when
+// one of its two slots is. Only the loop control branches: whether a step has hits is hard to
+// predict.
+template <bool kTrack>
+std::uint32_t note_steps(const float* x, const float* y, const float* z, std::uint32_t n, F4 px,
+                         F4 py, F4 pz, F4 r2, std::uint16_t* hits, float* hit_d2, float* mins,
+                         F4* least) {
+  std::uint32_t noted = 0;
+  F4 lo = splat4(INFINITY);
+  for (std::uint32_t step = 0; step < n / kStep; ++step) {
+    const Step s = step_d2(x, y, z, px, py, pz);
+    x += kStep, y += kStep, z += kStep;
+    std::memcpy(hit_d2 + noted * kStep, &s, sizeof s);
+    if (kTrack) {
+      const F4 m = min4(s.d2[0], s.d2[1]);
+      lo = min4(lo, m);  // equal values are the same bits
+      std::memcpy(mins, &m, sizeof m);
+      mins += kLanes;
+      hits[noted] = static_cast<std::uint16_t>(step);
+      noted += any_lane(m <= r2) ? 1u : 0u;
+    } else {
+      hits[noted] = static_cast<std::uint16_t>(step);
+      noted += any_lane((s.d2[0] <= r2) | (s.d2[1] <= r2)) ? 1u : 0u;
+    }
+  }
+  if (kTrack) *least = lo;
+  return noted;
 }
 
 }  // namespace
@@ -136,7 +175,9 @@ std::size_t NodeGrid::required_bytes(std::uint32_t node_capacity, std::uint32_t 
   const std::size_t n = padded(node_capacity);
   const std::size_t blocks = blocks_needed(node_capacity, cell_m, bounds);
   return static_cast<std::size_t>(bucket_count) * sizeof(std::uint16_t) + blocks * sizeof(Block) +
-         3 * n * sizeof(float) + n * sizeof(CellKey) + n * sizeof(std::uint32_t) + 6 * 64;
+         3 * n * sizeof(float) + n * sizeof(CellKey) + n * sizeof(std::uint32_t) +
+         n / kStep * sizeof(std::uint16_t) + n * sizeof(float) + n / 2 * sizeof(float) +
+         sizeof(ScanMemo) + 10 * 64;
 }
 
 Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& bounds, NodeTree& tree,
@@ -154,11 +195,17 @@ Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& boun
   float* zs = arena.take_array<float>(n);
   CellKey* cell = arena.take_array<CellKey>(n);
   std::uint32_t* loc = arena.take_array<std::uint32_t>(n);
+  std::uint16_t* hit_steps = arena.take_array<std::uint16_t>(n / kStep);
+  float* hit_d2 = arena.take_array<float>(n);
+  float* step_min = arena.take_array<float>(n / 2);
+  ScanMemo* memo = arena.take_array<ScanMemo>(1);
   if (heads == nullptr || pool == nullptr || xs == nullptr || ys == nullptr || zs == nullptr ||
-      cell == nullptr || loc == nullptr) {
+      cell == nullptr || loc == nullptr || hit_steps == nullptr || hit_d2 == nullptr ||
+      step_min == nullptr || memo == nullptr) {
     return Status::kCapacity;
   }
   heads_ = heads, blocks_ = pool, x_ = xs, y_ = ys, z_ = zs, cell_ = cell, loc_ = loc;
+  hit_steps_ = hit_steps, hit_d2_ = hit_d2, step_min_ = step_min, memo_ = memo;
   block_capacity_ = blocks;
   bucket_count_ = bucket_count;
   cell_m_ = cell_m;
@@ -186,6 +233,8 @@ void NodeGrid::clear() {
   blocks_in_use_ = 0;
   blocks_touched_ = 0;
   free_blocks_ = kNoBlock;
+  memo_->valid = false;
+  memo_->limit_radius = NAN;
 }
 
 inline NodeGrid::Cell NodeGrid::cell_of(const Vec3f& p) const {
@@ -219,6 +268,7 @@ std::uint16_t NodeGrid::first_block(std::int32_t bucket, const CellKey& key,
 
 void NodeGrid::insert(NodeIndex node) {
   if (node >= tree_->capacity() || loc_[node] != kNotInGrid) return;
+  memo_->valid = false;
   const Vec3f p = tree_->node(node).position;
   Cell c = cell_of(p);
   // Keep misplaced nodes in the cells of the bounds (nodes are meant to be inside them): that
@@ -228,8 +278,11 @@ void NodeGrid::insert(NodeIndex node) {
   c.z = clamp_i(c.z, lo_.z, lo_.z + dims_.z - 1);
   const CellKey key{static_cast<std::int16_t>(c.x), static_cast<std::int16_t>(c.y),
                     static_cast<std::int16_t>(c.z)};
-  const std::int32_t bucket = bucket_of(c.x, c.y, c.z);
-  std::uint16_t b = first_block(bucket, key, nullptr);
+  // (A clamped cell lies in the dense extent: its bucket needs no range test.)
+  const std::int32_t bucket =
+      dense_ ? ((c.x - lo_.x) * dims_.y + (c.y - lo_.y)) * dims_.z + (c.z - lo_.z)
+             : bucket_of(c.x, c.y, c.z);
+  std::uint16_t b = dense_ ? heads_[bucket] : first_block(bucket, key, nullptr);
   if (b == kNoBlock || blocks_[b].count == kBlockSlots) {
     // A further first block for the cell, at the head of the bucket's chain.
     if (free_blocks_ != kNoBlock) {
@@ -266,6 +319,7 @@ void NodeGrid::insert(NodeIndex node) {
 
 void NodeGrid::remove(NodeIndex node) {
   if (node >= tree_->capacity() || loc_[node] == kNotInGrid) return;
+  memo_->valid = false;
   const CellKey key = cell_[node];
   const std::int32_t bucket = bucket_of(key);
   std::uint16_t before = kNoBlock;
@@ -298,6 +352,34 @@ void NodeGrid::remove(NodeIndex node) {
   x_[node] = y_[node] = z_[node] = INFINITY;
 }
 
+inline std::uint32_t NodeGrid::note_hit_steps(const Vec3f& p, float r2, bool track,
+                                              float* least) const {
+  const std::uint32_t n = padded(tree_->slot_count());
+  F4 lo = splat4(INFINITY);
+  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), v = splat4(r2);
+  const std::uint32_t noted =
+      track
+          ? note_steps<true>(x_, y_, z_, n, px, py, pz, v, hit_steps_, hit_d2_, step_min_, &lo)
+          : note_steps<false>(x_, y_, z_, n, px, py, pz, v, hit_steps_, hit_d2_, nullptr, nullptr);
+  if (track) {
+    float m = INFINITY;
+    for (std::uint32_t k = 0; k < kLanes; ++k) m = lo[k] < m ? lo[k] : m;
+    *least = m;
+    memo_->p = p, memo_->steps = n / kStep, memo_->valid = true;
+  }
+  return noted;
+}
+
+std::uint64_t NodeGrid::scan_limit(float radius_m) const {
+  const float span = 2.0f * radius_m * inv_cell_;
+  if (!(span >= 0.0f)) return ~std::uint64_t{0};
+  auto axis_cells = [span](std::int32_t dims) {
+    return static_cast<std::uint64_t>(
+        span < static_cast<float>(dims) ? static_cast<std::int32_t>(span) + 1 : dims);
+  };
+  return axis_cells(dims_.x) * axis_cells(dims_.y) * axis_cells(dims_.z) * kScanNodesPerCell;
+}
+
 float NodeGrid::gap2(float v, std::int32_t k) const {
   const float a = static_cast<float>(k) * cell_m_;
   const float g = v < a ? a - v : (v > a + cell_m_ ? v - a - cell_m_ : 0.0f);
@@ -315,14 +397,12 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
   // Scan or walk cells: a cell visit costs about as much as scanning kScanNodesPerCell slots,
   // and a ball spans about 2 * radius / cell + 1 cells per axis (at most those of the
   // bounds). Decided from the radius alone, before any cell is computed.
-  const float span = 2.0f * radius_m * inv_cell_;
-  auto axis_cells = [span](std::int32_t dims) {
-    return static_cast<std::uint64_t>(
-        span < static_cast<float>(dims) ? static_cast<std::int32_t>(span) + 1 : dims);
-  };
-  bool scan_slots =
-      !(span >= 0.0f) || tree_->slot_count() <= axis_cells(dims_.x) * axis_cells(dims_.y) *
-                                                    axis_cells(dims_.z) * kScanNodesPerCell;
+  // (The limit is kept for the last radius: callers mostly ask with one radius.)
+  if (!(radius_m == memo_->limit_radius)) {
+    memo_->limit_radius = radius_m;
+    memo_->scan_limit = scan_limit(radius_m);
+  }
+  bool scan_slots = tree_->slot_count() <= memo_->scan_limit;
   Cell lo{0, 0, 0}, hi{-1, -1, -1};
   if (!scan_slots) {
     // Cells outside those of the bounds are empty. (A ball many cells across is scanned too,
@@ -363,41 +443,38 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
     return true;
   };
   if (scan_slots) {
-    // One pass over whole steps; a step with no slot in range (the common case) costs one
-    // compare and one test.
-    // The smallest distance is tracked along (per lane), so that when no slot is in range
-    // the nearest node costs only a search for the first slot at that distance.
-    const std::uint32_t n = padded(tree_->slot_count());
-    F4 least[2] = {splat4(INFINITY), splat4(INFINITY)};
-    auto scan = [&](auto track_least) {
-      for (std::uint32_t i = 0; i < n; i += kStep) {
-        const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
-        if constexpr (decltype(track_least)::value) {
-          least[0] = min4(least[0], s.d2[0]);  // in place; equal values are the same bits
-          least[1] = min4(least[1], s.d2[1]);
-        }
-        const std::uint32_t bits = lane_bits(s.d2[0] <= vr2, s.d2[1] <= vr2);
-        if (bits != 0 && !take(s, bits, nullptr, i)) break;
+    // One pass over whole steps that only notes which steps have a slot in range (no branch
+    // on it: whether a step has hits is hard to predict), then the noted steps are computed
+    // again and their hits appended in slot order, as a pass that appended at once would.
+    // When the nearest is asked for, each step's lane minima (of its two vectors) are kept
+    // and the least tracked along, so that when no slot is in range the nearest costs only
+    // a search for the first step at that distance.
+    // (A non-finite p is never near any slot: no nearest then.)
+    const bool track = nearest != nullptr && is_finite(p);
+    float least = INFINITY;
+    const std::uint32_t noted = note_hit_steps(p, r2, track, &least);
+    for (std::uint32_t h = 0; h < noted; ++h) {
+      const std::uint32_t i = hit_steps_[h] * kStep;
+      const float* d2 = hit_d2_ + h * kStep;
+      // Hits one by one (a step has one or two): fewer instructions than the whole step.
+      std::uint32_t bits = lane_bits(load4(d2) <= vr2, load4(d2 + kLanes) <= vr2);
+      for (; bits != 0 && count < capacity; bits &= bits - 1) {
+        const std::uint32_t k = lowest_bit(bits);
+        if (out_d2 != nullptr) out_d2[count] = d2[k];
+        out[count++] = static_cast<NodeIndex>(i + k);
       }
-    };
-    if (nearest != nullptr) {
-      scan(std::true_type{});
-    } else {
-      scan(std::false_type{});
+      if (bits != 0) {
+        more = true;
+        break;
+      }
     }
     if (truncated != nullptr) *truncated = more;
     if (nearest != nullptr) {
       if (count != 0 && !more && out_d2 != nullptr) {
         *nearest = closest_hit(out, out_d2, count);
-      } else if (count == 0) {
-        float m = INFINITY;
-        for (std::uint32_t k = 0; k < kLanes; ++k) {
-          m = least[0][k] < m ? least[0][k] : m;
-          m = least[1][k] < m ? least[1][k] : m;
-        }
-        *nearest = m < INFINITY ? first_slot_at(p, m) : kNoNode;
       } else {
-        *nearest = this->nearest(p);  // the scan stopped early
+        // Every slot was seen, so the least distance is the nearest's.
+        *nearest = least < INFINITY ? first_slot_at(p, least) : kNoNode;
       }
     }
     return count;
@@ -454,14 +531,32 @@ std::uint32_t NodeGrid::within(const Vec3f& p, float radius_m, NodeIndex* out, f
 }
 
 NodeIndex NodeGrid::first_slot_at(const Vec3f& p, float d2) const {
+  // A step holds a slot at the least distance exactly when one of its lane minima equals it
+  // (the minimum of two values is one of them), so the first such step holds the lowest slot.
   const std::uint32_t n = padded(tree_->slot_count());
-  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), v = splat4(d2);
+  const F4 v = splat4(d2);
   for (std::uint32_t i = 0; i < n; i += kStep) {
-    const Step s = step_d2(x_ + i, y_ + i, z_ + i, px, py, pz);
-    const std::uint32_t bits = lane_bits(s.d2[0] == v, s.d2[1] == v);
-    if (bits != 0) return static_cast<NodeIndex>(i + lowest_bit(bits));
+    if (!any_lane(load4(step_min_ + i / 2) == v)) continue;
+    const Step s = step_d2(x_ + i, y_ + i, z_ + i, splat4(p.x), splat4(p.y), splat4(p.z));
+    return static_cast<NodeIndex>(i + lowest_bit(lane_bits(s.d2[0] == v, s.d2[1] == v)));
   }
   return kNoNode;
+}
+
+bool NodeGrid::others_near(const Vec3f& p, NodeIndex nearest, float d2) const {
+  if (!has_scan_of(p) || !(d2 >= 0.0f)) return true;
+  // As in first_slot_at: a lane minimum is within d2 exactly when one of its two slots is, and
+  // the nearest's own step is computed again to tell it from its neighbours in the step.
+  const F4 v = splat4(d2);
+  for (std::uint32_t step = 0; step < memo_->steps; ++step) {
+    if (!any_lane(load4(step_min_ + step * kLanes) <= v)) continue;
+    const std::uint32_t i = step * kStep;
+    if (nearest < i || nearest >= i + kStep) return true;
+    const Step s = step_d2(x_ + i, y_ + i, z_ + i, splat4(p.x), splat4(p.y), splat4(p.z));
+    const std::uint32_t others = lane_bits(s.d2[0] <= v, s.d2[1] <= v) & ~(1u << (nearest - i));
+    if (others != 0) return true;
+  }
+  return false;
 }
 
 NodeIndex NodeGrid::nearest_by_scan(const Vec3f& p) const {

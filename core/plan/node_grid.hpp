@@ -49,6 +49,12 @@ class NodeGrid {
   std::uint32_t within(const Vec3f& p, float radius_m, NodeIndex* out, float* out_d2,
                        std::uint32_t capacity, bool* truncated = nullptr,
                        NodeIndex* nearest = nullptr) const;
+  // After within(p, ..., &nearest) answered by a scan, the grid unchanged since (any number of
+  // other queries in between): false when no node but `nearest` lies within squared distance
+  // d2 of p, true when some other node does or when that scan's minima are not at hand.
+  bool others_near(const Vec3f& p, NodeIndex nearest, float d2) const;
+  // Whether others_near(p, ...) can tell (cheap; false: it would say true).
+  bool has_scan_of(const Vec3f& p) const { return memo_->valid && memo_->p == p; }
   // The live node nearest to p (ties: lowest index), kNoNode for an empty tree. Searches rings
   // of cells outward, skipping cells farther than the best so far, while that is cheaper than
   // a scan over all nodes, then scans: bounded by O(tree slots) either way.
@@ -92,8 +98,15 @@ class NodeGrid {
   // in the bucket's chain (kNoBlock: it is the head).
   std::uint16_t first_block(std::int32_t bucket, const CellKey& key, std::uint16_t* before) const;
   float gap2(float v, std::int32_t k) const;
+  // The scan's first pass (see within()): notes the steps with a slot within r2 of p in
+  // hit_steps_ and hit_d2_ and returns their count; `track`: also the step minima and the memo,
+  // and the least squared distance in *least.
+  std::uint32_t note_hit_steps(const Vec3f& p, float r2, bool track, float* least) const;
+  // within() scans the slots of a tree with at most this many slots (cost model below).
+  std::uint64_t scan_limit(float radius_m) const;
   NodeIndex nearest_by_scan(const Vec3f& p) const;
-  // The lowest slot whose squared distance to p is exactly d2 (kNoNode if none).
+  // The lowest slot whose squared distance to p is exactly d2, the least over all slots
+  // (kNoNode if none); reads the step minima of the last scan, which must have been about p.
   NodeIndex first_slot_at(const Vec3f& p, float d2) const;
 
   // Cost model for choosing between cells and a scan (measured on x86-64; only speed depends
@@ -117,6 +130,20 @@ class NodeGrid {
   float* z_ = nullptr;
   CellKey* cell_ = nullptr;       // the node's cell
   std::uint32_t* loc_ = nullptr;  // block * kBlockSlots + slot, kNotInGrid
+  // Scratch of the scans in within(): the steps with hits and their squared distances, and per
+  // step the lane minima of its two vectors, kept for others_near() with the scan's point and
+  // step count (memo, cleared by any change of the grid).
+  struct ScanMemo {
+    Vec3f p;
+    std::uint32_t steps;
+    bool valid;
+    float limit_radius;  // scan_limit(limit_radius) (NaN: none yet)
+    std::uint64_t scan_limit;
+  };
+  std::uint16_t* hit_steps_ = nullptr;
+  float* hit_d2_ = nullptr;
+  float* step_min_ = nullptr;
+  ScanMemo* memo_ = nullptr;
   std::uint32_t bucket_count_ = 0;
   float cell_m_ = 1.0f;
   float inv_cell_ = 1.0f;

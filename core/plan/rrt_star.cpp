@@ -208,7 +208,22 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
   // Neighbours within the radius (those of the sample if it was not moved); the nearest is
   // always a candidate (its edge is known free).
   if (!(x == s)) {
-    n = grid_.within(x, radius, nb_, nb_dist_, config_.max_neighbours, &truncated);
+    // A node within the radius of x lies within radius + |x - s| of s (triangle inequality;
+    // the bound is widened by 1e-5 relative, far more than the rounding of the float
+    // distances). When the grid's scan of s saw no node but the nearest that close, x has
+    // no other neighbour: the query at x would give the nearest or nothing, and the nearest
+    // is added below either way, with the same distance.
+    bool alone = false;
+    if (grid_.has_scan_of(s)) {
+      const float reach = radius + norm(x - s);
+      alone = !grid_.others_near(s, nearest, reach * reach * (1.0f + 1.0e-5f));
+    }
+    if (alone) {
+      n = 0;
+      truncated = false;
+    } else {
+      n = grid_.within(x, radius, nb_, nb_dist_, config_.max_neighbours, &truncated);
+    }
   }
   if (truncated) ++stats_.neighbours_truncated;
   // One pass: edge lengths, costs through each neighbour, states and the cheapest candidate
