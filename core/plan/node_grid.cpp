@@ -5,6 +5,10 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define REVISIT_GRID_AVX 1
+#endif
 
 namespace revisit::plan {
 namespace {
@@ -139,6 +143,44 @@ std::uint32_t note_steps(const float* x, const float* y, const float* z, std::ui
   return noted;
 }
 
+#if defined(REVISIT_GRID_AVX)
+// note_steps with one eight-lane vector per step, for CPUs with AVX (checked at init): the
+// same float operations per lane and the same lane minima, so the same results bit for bit.
+template <bool kTrack>
+__attribute__((target("avx"))) std::uint32_t note_steps_avx(const float* x, const float* y,
+                                                            const float* z, std::uint32_t n,
+                                                            const Vec3f& p, float r2,
+                                                            std::uint16_t* hits, float* hit_d2,
+                                                            float* mins, F4* least) {
+  const __m256 px = _mm256_set1_ps(p.x), py = _mm256_set1_ps(p.y), pz = _mm256_set1_ps(p.z);
+  const __m256 vr2 = _mm256_set1_ps(r2);
+  std::uint32_t noted = 0;
+  __m128 lo = _mm_set1_ps(INFINITY);
+  for (std::uint32_t step = 0; step < n / kStep; ++step) {
+    // p - x rather than x - p (the same square: negation is exact) lets the load be an operand.
+    const __m256 dx = _mm256_sub_ps(px, _mm256_loadu_ps(x));
+    const __m256 dy = _mm256_sub_ps(py, _mm256_loadu_ps(y));
+    const __m256 dz = _mm256_sub_ps(pz, _mm256_loadu_ps(z));
+    x += kStep, y += kStep, z += kStep;
+    const __m256 d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)),
+                                    _mm256_mul_ps(dz, dz));
+    hits[noted] = static_cast<std::uint16_t>(step);
+    _mm256_storeu_ps(hit_d2 + noted * kStep, d2);
+    if (kTrack) {
+      const __m128 m = _mm_min_ps(_mm256_castps256_ps128(d2), _mm256_extractf128_ps(d2, 1));
+      lo = _mm_min_ps(lo, m);
+      _mm_storeu_ps(mins, m);
+      mins += kLanes;
+      noted += _mm_movemask_ps(_mm_cmple_ps(m, _mm256_castps256_ps128(vr2))) != 0 ? 1u : 0u;
+    } else {
+      noted += _mm256_movemask_ps(_mm256_cmp_ps(d2, vr2, _CMP_LE_OQ)) != 0 ? 1u : 0u;
+    }
+  }
+  if (kTrack) *least = reinterpret_cast<F4>(lo);
+  return noted;
+}
+#endif
+
 }  // namespace
 
 bool NodeGrid::arguments_valid(std::uint32_t bucket_count, float cell_m, const Aabb& bounds) {
@@ -219,6 +261,9 @@ Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& boun
                               static_cast<std::uint64_t>(dims_.y) *
                               static_cast<std::uint64_t>(dims_.z);
   dense_ = cells <= bucket_count;
+#if defined(REVISIT_GRID_AVX)
+  avx_ = __builtin_cpu_supports("avx");
+#endif
   clear();
   return Status::kOk;
 }
@@ -356,11 +401,21 @@ inline std::uint32_t NodeGrid::note_hit_steps(const Vec3f& p, float r2, bool tra
                                               float* least) const {
   const std::uint32_t n = padded(tree_->slot_count());
   F4 lo = splat4(INFINITY);
-  const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), v = splat4(r2);
-  const std::uint32_t noted =
-      track
-          ? note_steps<true>(x_, y_, z_, n, px, py, pz, v, hit_steps_, hit_d2_, step_min_, &lo)
-          : note_steps<false>(x_, y_, z_, n, px, py, pz, v, hit_steps_, hit_d2_, nullptr, nullptr);
+  std::uint32_t noted = 0;
+#if defined(REVISIT_GRID_AVX)
+  if (avx_) {
+    noted =
+        track ? note_steps_avx<true>(x_, y_, z_, n, p, r2, hit_steps_, hit_d2_, step_min_, &lo)
+              : note_steps_avx<false>(x_, y_, z_, n, p, r2, hit_steps_, hit_d2_, nullptr, nullptr);
+  }
+#endif
+  if (!avx_) {
+    const F4 px = splat4(p.x), py = splat4(p.y), pz = splat4(p.z), v = splat4(r2);
+    noted =
+        track ? note_steps<true>(x_, y_, z_, n, px, py, pz, v, hit_steps_, hit_d2_, step_min_, &lo)
+              : note_steps<false>(x_, y_, z_, n, px, py, pz, v, hit_steps_, hit_d2_, nullptr,
+                                  nullptr);
+  }
   if (track) {
     float m = INFINITY;
     for (std::uint32_t k = 0; k < kLanes; ++k) m = lo[k] < m ? lo[k] : m;

@@ -148,6 +148,7 @@ class NodeGrid {
   float cell_m_ = 1.0f;
   float inv_cell_ = 1.0f;
   bool dense_ = false;
+  bool avx_ = false;    // scans with eight-lane vectors (x86-64 with AVX)
   Cell lo_{0, 0, 0};    // cells of the bounds: first cell
   Cell dims_{0, 0, 0};  // cells of the bounds: cells per axis
 };
