@@ -261,11 +261,18 @@ Status NodeGrid::init(std::uint32_t bucket_count, float cell_m, const Aabb& boun
                               static_cast<std::uint64_t>(dims_.y) *
                               static_cast<std::uint64_t>(dims_.z);
   dense_ = cells <= bucket_count;
-#if defined(REVISIT_GRID_AVX)
-  avx_ = __builtin_cpu_supports("avx");
-#endif
+  set_wide_scans(true);
   clear();
   return Status::kOk;
+}
+
+void NodeGrid::set_wide_scans(bool on) {
+#if defined(REVISIT_GRID_AVX)
+  avx_ = on && __builtin_cpu_supports("avx");
+#else
+  avx_ = false;
+  (void)on;
+#endif
 }
 
 void NodeGrid::clear() {

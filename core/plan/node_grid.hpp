@@ -35,6 +35,10 @@ class NodeGrid {
               MemoryArena& arena);
 
   void clear();
+  // Eight-lane scans where the CPU has them (the default after init); false keeps the portable
+  // pass. Both give the same results bit for bit.
+  void set_wide_scans(bool on);
+  bool wide_scans() const { return avx_; }
   // A node already in the grid (insert) or not in it (remove) is ignored.
   void insert(NodeIndex node);
   void remove(NodeIndex node);

@@ -23,8 +23,9 @@ struct PlannerConfig {
   std::uint32_t max_neighbours = 64;  // cap on neighbours examined per iteration (bounded work)
   std::uint32_t grid_buckets = 4096;  // neighbour-grid hash buckets, a power of two
   std::uint32_t grid_cells_per_radius = 1;  // grid cell = connection radius / this, in [1, 8]
-  float min_rewire_gain_m = 1.0e-5f;        // rewire only when it shortens a path by more than this
-  float min_step_m = 1.0e-4f;               // a sample closer than this to its nearest is dropped
+  bool grid_wide_scans = true;        // eight-lane scans where the CPU has them (same results)
+  float min_rewire_gain_m = 1.0e-5f;  // rewire only when it shortens a path by more than this
+  float min_step_m = 1.0e-4f;         // a sample closer than this to its nearest is dropped
 };
 
 // Counters; nothing the planner drops goes uncounted.

@@ -69,6 +69,7 @@ Status RrtStar::init(const PlannerConfig& config, MemoryArena& arena, EdgeChecke
   Status s = tree_.init(config.capacity, arena);
   if (s != Status::kOk) return s;
   s = grid_.init(config.grid_buckets, grid_cell_m(config), config.bounds, tree_, arena);
+  if (s == Status::kOk) grid_.set_wide_scans(config.grid_wide_scans);
   if (s != Status::kOk) return s;
   const std::uint32_t n = config.max_neighbours + 1;
   nb_ = arena.take_array<NodeIndex>(n);

@@ -539,6 +539,27 @@ namespace {
 
 // The grid's two modes answer every query identically (same sets, same order), so the trees
 // they grow must be identical too.
+TEST(RrtStar, WideAndPortableScansGrowTheSameTree) {
+  Scene wide(1500), portable(1500);
+  portable.config.grid_wide_scans = false;
+  wide.add_clutter(60);
+  portable.add_clutter(60);
+  wide.init();
+  portable.init();
+  ASSERT_FALSE(portable.planner.grid().wide_scans());
+  Rng ra(61), rb(61);
+  ASSERT_EQ(wide.planner.grow(ra, 1400), Status::kOk);
+  ASSERT_EQ(portable.planner.grow(rb, 1400), Status::kOk);
+  const NodeTree& a = wide.planner.tree();
+  const NodeTree& b = portable.planner.tree();
+  ASSERT_EQ(a.slot_count(), b.slot_count());
+  for (std::uint32_t i = 0; i < a.slot_count(); ++i) {
+    EXPECT_EQ(a.node(NodeIndex(i)).position, b.node(NodeIndex(i)).position) << i;
+    EXPECT_EQ(a.node(NodeIndex(i)).parent, b.node(NodeIndex(i)).parent) << i;
+    EXPECT_EQ(a.node(NodeIndex(i)).cost_m, b.node(NodeIndex(i)).cost_m) << i;
+  }
+}
+
 TEST(RrtStar, HashedAndDenseGridsGrowTheSameTree) {
   Scene dense(1500), hashed(1500);
   dense.config.grid_buckets = 4096;  // holds every cell of the bounds: dense
