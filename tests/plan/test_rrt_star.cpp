@@ -537,8 +537,17 @@ TEST(RrtStar, LongerGoalSearchNeverLengthensThePath) {
 namespace revisit::plan {
 namespace {
 
-// The grid's two modes answer every query identically (same sets, same order), so the trees
-// they grow must be identical too.
+// Two trees grown from the same seed are the same node for node.
+void expect_same_tree(const NodeTree& a, const NodeTree& b) {
+  ASSERT_EQ(a.slot_count(), b.slot_count());
+  for (std::uint32_t i = 0; i < a.slot_count(); ++i) {
+    EXPECT_EQ(a.node(NodeIndex(i)).position, b.node(NodeIndex(i)).position) << i;
+    EXPECT_EQ(a.node(NodeIndex(i)).parent, b.node(NodeIndex(i)).parent) << i;
+    EXPECT_EQ(a.node(NodeIndex(i)).cost_m, b.node(NodeIndex(i)).cost_m) << i;
+  }
+}
+
+// The eight-lane and the portable scan passes compute the same distances bit for bit.
 TEST(RrtStar, WideAndPortableScansGrowTheSameTree) {
   Scene wide(1500), portable(1500);
   portable.config.grid_wide_scans = false;
@@ -550,16 +559,11 @@ TEST(RrtStar, WideAndPortableScansGrowTheSameTree) {
   Rng ra(61), rb(61);
   ASSERT_EQ(wide.planner.grow(ra, 1400), Status::kOk);
   ASSERT_EQ(portable.planner.grow(rb, 1400), Status::kOk);
-  const NodeTree& a = wide.planner.tree();
-  const NodeTree& b = portable.planner.tree();
-  ASSERT_EQ(a.slot_count(), b.slot_count());
-  for (std::uint32_t i = 0; i < a.slot_count(); ++i) {
-    EXPECT_EQ(a.node(NodeIndex(i)).position, b.node(NodeIndex(i)).position) << i;
-    EXPECT_EQ(a.node(NodeIndex(i)).parent, b.node(NodeIndex(i)).parent) << i;
-    EXPECT_EQ(a.node(NodeIndex(i)).cost_m, b.node(NodeIndex(i)).cost_m) << i;
-  }
+  expect_same_tree(wide.planner.tree(), portable.planner.tree());
 }
 
+// The grid's two modes answer every query identically (same sets, same order), so the trees
+// they grow must be identical too.
 TEST(RrtStar, HashedAndDenseGridsGrowTheSameTree) {
   Scene dense(1500), hashed(1500);
   dense.config.grid_buckets = 4096;  // holds every cell of the bounds: dense
@@ -574,14 +578,8 @@ TEST(RrtStar, HashedAndDenseGridsGrowTheSameTree) {
   Rng ra(60), rb(60);
   ASSERT_EQ(dense.planner.grow(ra, 1400), Status::kOk);
   ASSERT_EQ(hashed.planner.grow(rb, 1400), Status::kOk);
-  const NodeTree& a = dense.planner.tree();
-  const NodeTree& b = hashed.planner.tree();
-  ASSERT_EQ(a.slot_count(), b.slot_count());
-  ASSERT_GT(a.size(), 600u);  // large enough for the cell search, not only scans
-  for (std::uint32_t i = 0; i < a.slot_count(); ++i) {
-    EXPECT_EQ(a.node(NodeIndex(i)).position, b.node(NodeIndex(i)).position) << i;
-    EXPECT_EQ(a.node(NodeIndex(i)).parent, b.node(NodeIndex(i)).parent) << i;
-  }
+  ASSERT_GT(dense.planner.tree().size(), 600u);  // large enough for the cell search, not only scans
+  expect_same_tree(dense.planner.tree(), hashed.planner.tree());
 }
 
 }  // namespace
