@@ -57,8 +57,6 @@ class NodeGrid {
   // other queries in between): false when no node but `nearest` lies within squared distance
   // d2 of p, true when some other node does or when that scan's minima are not at hand.
   bool others_near(const Vec3f& p, NodeIndex nearest, float d2) const;
-  // Whether others_near(p, ...) can tell (cheap; false: it would say true).
-  bool has_scan_of(const Vec3f& p) const { return memo_->valid && memo_->p == p; }
   // The live node nearest to p (ties: lowest index), kNoNode for an empty tree. Searches rings
   // of cells outward, skipping cells farther than the best so far, while that is cheaper than
   // a scan over all nodes, then scans: bounded by O(tree slots) either way.
@@ -102,6 +100,8 @@ class NodeGrid {
   // in the bucket's chain (kNoBlock: it is the head).
   std::uint16_t first_block(std::int32_t bucket, const CellKey& key, std::uint16_t* before) const;
   float gap2(float v, std::int32_t k) const;
+  // Whether the scan minima at hand are those of a scan about p.
+  bool has_scan_of(const Vec3f& p) const { return memo_->valid && memo_->p == p; }
   // The scan's first pass (see within()): notes the steps with a slot within r2 of p in
   // hit_steps_ and hit_d2_ and returns their count; `track`: also the step minima and the memo,
   // and the least squared distance in *least.

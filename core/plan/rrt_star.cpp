@@ -69,8 +69,8 @@ Status RrtStar::init(const PlannerConfig& config, MemoryArena& arena, EdgeChecke
   Status s = tree_.init(config.capacity, arena);
   if (s != Status::kOk) return s;
   s = grid_.init(config.grid_buckets, grid_cell_m(config), config.bounds, tree_, arena);
-  if (s == Status::kOk) grid_.set_wide_scans(config.grid_wide_scans);
   if (s != Status::kOk) return s;
+  grid_.set_wide_scans(config.grid_wide_scans);
   const std::uint32_t n = config.max_neighbours + 1;
   nb_ = arena.take_array<NodeIndex>(n);
   nb_cost_ = arena.take_array<float>(n);
@@ -214,12 +214,8 @@ Status RrtStar::iterate_in(const Aabb& box, const Vec3f* goal, float goal_bias, 
     // distances). When the grid's scan of s saw no node but the nearest that close, x has
     // no other neighbour: the query at x would give the nearest or nothing, and the nearest
     // is added below either way, with the same distance.
-    bool alone = false;
-    if (grid_.has_scan_of(s)) {
-      const float reach = radius + norm(x - s);
-      alone = !grid_.others_near(s, nearest, reach * reach * (1.0f + 1.0e-5f));
-    }
-    if (alone) {
+    const float reach = radius + norm(x - s);
+    if (!grid_.others_near(s, nearest, reach * reach * (1.0f + 1.0e-5f))) {
       n = 0;
       truncated = false;
     } else {
