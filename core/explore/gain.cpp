@@ -326,6 +326,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   const float w_dyn_free = config_.w_dynamic * phi_;
   const float w_rev = config_.w_revisit;
   const std::uint32_t inflation = config_.inflation_steps;
+  const std::uint32_t min_changes = config_.dynamic_min_changes;
   const std::uint32_t open = open_session_;
   const std::uint32_t current = current_session_;
 
@@ -434,7 +435,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
             const std::uint32_t since = current - v.last_session;
             sum += w_rev * sigma_table_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
           }
-          if (dynamic_on) {
+          if (dynamic_on && map::n_fo(v) + map::n_of(v) >= min_changes) {
             if (occupied) {
               if (counted) {
                 sum += w_dyn * static_cast<float>(map::n_of(v) + 1u) * recip_[map::n_occ(v)];

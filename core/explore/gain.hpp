@@ -31,6 +31,10 @@ struct GainConfig {
   // Free voxels this many ray steps (or fewer) before an occupied voxel carry no dynamic
   // term: noise makes the free space in front of surfaces look dynamic (thesis Fig. 3.1).
   std::uint32_t inflation_steps = 4;
+  // The dynamic term counts only for voxels seen to change at least this often (n_fo + n_of).
+  // 0 is the thesis: the uniform prior then gives every rarely observed voxel p ~ 1/2, so a
+  // large wβ mostly rewards little-seen static space instead of the things that change.
+  std::uint32_t dynamic_min_changes = 0;
 
   // Only voxels inside these bounds count; rays stop where they leave them.
   plan::Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};

@@ -1,6 +1,7 @@
 // GainEvaluator: hand-built maps with known answers, and the best yaw against brute force.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -168,6 +169,22 @@ TEST(Gain, DynamicFreeVoxelsNextToAWallAreSkipped) {
   EXPECT_NEAR(r.gain, 6.0f * phi * 0.5f + 0.5f, 1e-6f);
 }
 
+// With the gate, voxels that were never seen to change carry no dynamic term, whatever p says.
+TEST(Gain, GatedDynamicTermCountsOnlyVoxelsSeenToChange) {
+  const float phi = 0.1f / 7.0f;
+  HandMap m = tube();  // all counters zero: p_fo = p_of = 1/2 from the prior alone
+  GainConfig c = only(false, true, false);
+  c.dynamic_min_changes = 1;
+  Evaluator gated{c};
+  GainResult r;
+  ASSERT_EQ(gated.gain.evaluate(m, kCentre, &r), Status::kOk);
+  EXPECT_EQ(r.gain, 0.0f);
+  m.set({1, 0, 0}, false, 5, 2, 1, 0, 0);  // one free->occupied in 2: p_fo 2/4
+  m.set({7, 0, 0}, true, 5, 0, 0, 2, 1);   // one occupied->free in 2: p_of 2/4
+  ASSERT_EQ(gated.gain.evaluate(m, kCentre, &r), Status::kOk);
+  EXPECT_NEAR(r.gain, phi * 0.5f + 0.5f, 1e-6f);
+}
+
 TEST(Gain, RejectsPositionsOutsideTheBounds) {
   GainConfig c;
   c.bounds = plan::Aabb{{-1, -1, -1}, {1, 1, 1}};
@@ -243,7 +260,7 @@ float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec
             if (fresh && c.revisit_on) {
               total += c.w_revisit / (1.0f + std::exp(-c.sigmoid_a * (since - c.sigmoid_b)));
             }
-            if (c.dynamic_on) {
+            if (c.dynamic_on && map::n_fo(v) + map::n_of(v) >= c.dynamic_min_changes) {
               if (occupied && fresh) total += c.w_dynamic * map::p_of(v);
               if (!occupied) dy = c.w_dynamic * phi * map::p_fo(v);
             }
@@ -316,6 +333,25 @@ TEST(Gain, BestYawMatchesBruteForceOverAllYaws) {
     EXPECT_NEAR(reference_view_gain(m, c, p, r.best_bin, e.gain.window_bins()), best, 1e-3f * best);
     (void)best_first;
   }
+}
+
+TEST(Gain, GatedBestYawMatchesBruteForce) {
+  GainConfig c = only(false, true, false);
+  c.range_m = 4.5f;
+  c.ray_rows = 3;
+  c.dynamic_min_changes = 2;
+  Evaluator e{c};
+  HandMap m = random_room(5);
+  m.set_session(20, false);  // the near field counts too
+  const plan::Vec3f p{0.081f, 0.07f, 0.02f};
+  GainResult r;
+  ASSERT_EQ(e.gain.evaluate(m, p, &r), Status::kOk);
+  float best = 0.0f;
+  for (std::uint32_t s = 0; s < c.yaw_bins; ++s) {
+    best = std::max(best, reference_view_gain(m, c, p, s, e.gain.window_bins()));
+  }
+  EXPECT_GT(best, 0.0f);
+  EXPECT_NEAR(r.gain, best, 1e-3f * best);
 }
 
 TEST(Gain, PrefixSumWindowEqualsDirectWindowSums) {
