@@ -231,7 +231,8 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   const float lo[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
   const float hi[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
   const float pm[3] = {p.x, p.y, p.z};
-  origin_block_ = lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3);
+  origin_block_ =
+      lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3, &origin_block_checked_);
   near_origin_index_ = near_half_ * (1 + static_cast<std::int32_t>(near_side_) +
                                      static_cast<std::int32_t>(near_side_ * near_side_));
   std::uint32_t steps = 0;
@@ -268,19 +269,30 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
 
 // Block (bx, by, bz) through the direct-mapped cache.
 const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
-                                              std::int32_t by, std::int32_t bz) {
+                                              std::int32_t by, std::int32_t bz,
+                                              bool* checked) {
   const std::uint32_t h =
       (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
        static_cast<std::uint32_t>(bz) * 83492791u) &
       (kBlockCacheSize - 1u);
   BlockCacheEntry& e = block_cache_[h];
-  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) return e.voxels;
+  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) {
+    *checked = e.checked;
+    return e.voxels;
+  }
   e.generation = generation_;
   e.x = bx;
   e.y = by;
   e.z = bz;
   e.voxels = map.block(map::VoxelKey{bx, by, bz});
+  e.checked = false;
+  if (config_.dynamic_once_per_block && e.voxels != nullptr && open_session_ != 0u) {
+    for (std::uint32_t i = 0; i < map::kBlockVoxels && !e.checked; ++i) {
+      e.checked = e.voxels[i].last_session == open_session_;
+    }
+  }
   ++stats_.block_lookups;
+  *checked = e.checked;
   return e.voxels;
 }
 
@@ -360,6 +372,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   constexpr std::uint32_t kNever = 0xFFFFFFFFu;
   std::uint32_t next_commit = kNever;
   const map::Voxel* block = origin_block_;
+  bool checked = origin_block_checked_;
   // In-block index of the key (map::local_index), kept up to date step by step.
   auto local_of = [&]() { return (kx & 7) | ((ky & 7) << 3) | ((kz & 7) << 6); };
   std::int32_t local = local_of();
@@ -402,7 +415,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       } while (!wrapped && t < end_t);
       n += k;
       if (unknown_on) sum += w_unknown * static_cast<float>(k);
-      if (wrapped && t < end_t) block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3);
+      if (wrapped && t < end_t) block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3, &checked);
       local = local_of();
       continue;
     }
@@ -435,7 +448,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
             const std::uint32_t since = current - v.last_session;
             sum += w_rev * sigma_table_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
           }
-          if (dynamic_on && map::n_fo(v) + map::n_of(v) >= min_changes) {
+          if (dynamic_on && !checked && map::n_fo(v) + map::n_of(v) >= min_changes) {
             if (occupied) {
               if (counted) {
                 sum += w_dyn * static_cast<float>(map::n_of(v) + 1u) * recip_[map::n_occ(v)];
@@ -459,7 +472,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       }
     }
     if (advance()) {
-      block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3);
+      block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3, &checked);
       local = local_of();
     }
   }

@@ -35,6 +35,10 @@ struct GainConfig {
   // 0 is the thesis: the uniform prior then gives every rarely observed voxel p ~ 1/2, so a
   // large wβ mostly rewards little-seen static space instead of the things that change.
   std::uint32_t dynamic_min_changes = 0;
+  // When true, a block (8^3 voxels) in which any voxel was observed in the open session
+  // carries no dynamic term: a changing object is checked once it has been seen from one side,
+  // instead of pulling the robot round it to see every face (off in the thesis).
+  bool dynamic_once_per_block = false;
 
   // Only voxels inside these bounds count; rays stop where they leave them.
   plan::Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};
@@ -111,8 +115,9 @@ class GainEvaluator {
   float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                  const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
   void forget_blocks();
+  // `checked`: whether the block counts as checked for the dynamic term (see GainConfig).
   const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
-                                 std::int32_t bz);
+                                 std::int32_t bz, bool* checked);
 
   GainConfig config_{};
   float res_m_ = 0.1f;
@@ -138,6 +143,7 @@ class GainEvaluator {
     std::int32_t x = 0, y = 0, z = 0;
     std::uint32_t generation = 0;
     const map::Voxel* voxels = nullptr;
+    bool checked = false;
   };
   static constexpr std::uint32_t kBlockCacheSize = 1024;
   BlockCacheEntry block_cache_[kBlockCacheSize];
@@ -146,6 +152,7 @@ class GainEvaluator {
   std::uint32_t open_session_ = 0;
   std::uint32_t current_session_ = 0;
   const map::Voxel* origin_block_ = nullptr;
+  bool origin_block_checked_ = false;
   std::int32_t near_origin_index_ = 0;
 
   GainStats stats_{};

@@ -185,6 +185,29 @@ TEST(Gain, GatedDynamicTermCountsOnlyVoxelsSeenToChange) {
   EXPECT_NEAR(r.gain, phi * 0.5f + 0.5f, 1e-6f);
 }
 
+// A dynamic occupied voxel 0.8 m ahead, in block (1,0,0), reached by the two level rays nearest
+// +x (p_of 1/2, counted once). Once any voxel of its block is seen in the open session, it
+// counts as checked and gives nothing; with the rule off it still counts.
+TEST(Gain, OncePerBlockSkipsBlocksSeenInTheOpenSession) {
+  HandMap m;
+  m.set_session(10, true);
+  m.set({0, 0, 0}, false, 10);
+  m.set({8, 0, 0}, true, 5);
+  GainConfig c = only(false, true, false);
+  c.dynamic_once_per_block = true;
+  Evaluator once{c};
+  c.dynamic_once_per_block = false;
+  Evaluator always{c};
+  GainResult r;
+  ASSERT_EQ(once.gain.evaluate(m, kCentre, &r), Status::kOk);
+  EXPECT_FLOAT_EQ(r.gain, 0.5f);
+  m.set({15, 7, 7}, false, 10);  // same block, seen now, on no ray's way to the voxel
+  ASSERT_EQ(once.gain.evaluate(m, kCentre, &r), Status::kOk);
+  EXPECT_EQ(r.gain, 0.0f);
+  ASSERT_EQ(always.gain.evaluate(m, kCentre, &r), Status::kOk);
+  EXPECT_FLOAT_EQ(r.gain, 0.5f);
+}
+
 TEST(Gain, RejectsPositionsOutsideTheBounds) {
   GainConfig c;
   c.bounds = plan::Aabb{{-1, -1, -1}, {1, 1, 1}};
@@ -229,6 +252,17 @@ std::vector<VoxelKey> ray_voxels(const plan::Vec3f& o, const float d[3], float r
   return out;
 }
 
+// Whether k's block had any voxel observed in the open session (GainConfig::dynamic_once_per_block).
+bool block_checked(const HandMap& m, const GainConfig& c, const VoxelKey& k) {
+  if (!c.dynamic_once_per_block || m.open_session() == 0) return false;
+  const map::Voxel* b = m.block(map::block_of(k));
+  if (b == nullptr) return false;
+  for (std::uint32_t i = 0; i < map::kBlockVoxels; ++i) {
+    if (b[i].last_session == m.open_session()) return true;
+  }
+  return false;
+}
+
 // Gain of one view (yaw window starting at `first`) computed directly from the formula.
 float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec3f& o,
                           std::uint32_t first, std::uint32_t window) {
@@ -260,7 +294,8 @@ float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec
             if (fresh && c.revisit_on) {
               total += c.w_revisit / (1.0f + std::exp(-c.sigmoid_a * (since - c.sigmoid_b)));
             }
-            if (c.dynamic_on && map::n_fo(v) + map::n_of(v) >= c.dynamic_min_changes) {
+            if (c.dynamic_on && !block_checked(m, c, k) &&
+                map::n_fo(v) + map::n_of(v) >= c.dynamic_min_changes) {
               if (occupied && fresh) total += c.w_dynamic * map::p_of(v);
               if (!occupied) dy = c.w_dynamic * phi * map::p_fo(v);
             }
@@ -352,6 +387,29 @@ TEST(Gain, GatedBestYawMatchesBruteForce) {
   }
   EXPECT_GT(best, 0.0f);
   EXPECT_NEAR(r.gain, best, 1e-3f * best);
+}
+
+TEST(Gain, OncePerBlockBestYawMatchesBruteForce) {
+  GainConfig c = only(false, true, false);
+  c.range_m = 4.5f;
+  c.ray_rows = 3;
+  c.dynamic_once_per_block = true;
+  Evaluator e{c};
+  HandMap m = random_room(6);  // the open session's voxels lie within 3 m: their blocks drop out
+  const plan::Vec3f p{0.081f, 0.07f, 0.02f};
+  GainResult r;
+  ASSERT_EQ(e.gain.evaluate(m, p, &r), Status::kOk);
+  float best = 0.0f;
+  for (std::uint32_t s = 0; s < c.yaw_bins; ++s) {
+    best = std::max(best, reference_view_gain(m, c, p, s, e.gain.window_bins()));
+  }
+  EXPECT_GT(best, 0.0f);
+  EXPECT_NEAR(r.gain, best, 1e-3f * best);
+  c.dynamic_once_per_block = false;  // the rule drops the blocks that straddle 3 m
+  Evaluator all{c};
+  GainResult without;
+  ASSERT_EQ(all.gain.evaluate(m, p, &without), Status::kOk);
+  EXPECT_LT(r.gain, 0.99f * without.gain);
 }
 
 TEST(Gain, PrefixSumWindowEqualsDirectWindowSums) {
