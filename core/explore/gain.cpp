@@ -269,8 +269,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
 
 // Block (bx, by, bz) through the direct-mapped cache.
 const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
-                                              std::int32_t by, std::int32_t bz,
-                                              bool* checked) {
+                                              std::int32_t by, std::int32_t bz, bool* checked) {
   const std::uint32_t h =
       (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
        static_cast<std::uint32_t>(bz) * 83492791u) &

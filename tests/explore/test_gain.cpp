@@ -252,7 +252,8 @@ std::vector<VoxelKey> ray_voxels(const plan::Vec3f& o, const float d[3], float r
   return out;
 }
 
-// Whether k's block had any voxel observed in the open session (GainConfig::dynamic_once_per_block).
+// Whether k's block had any voxel observed in the open session
+// (GainConfig::dynamic_once_per_block).
 bool block_checked(const HandMap& m, const GainConfig& c, const VoxelKey& k) {
   if (!c.dynamic_once_per_block || m.open_session() == 0) return false;
   const map::Voxel* b = m.block(map::block_of(k));

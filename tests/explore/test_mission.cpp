@@ -39,6 +39,22 @@ TEST(Mission, ShortMissionHasNoCollisionAndAlwaysReturnsHome) {
   EXPECT_FALSE(r.replan_ms.empty());
 }
 
+TEST(Mission, GatedGainMissionHasNoCollisionAndAlwaysReturnsHome) {
+  MissionConfig c = light("four-rooms-dynamic", 3);
+  use_gated_dynamic_gain(&c.explorer.gain);
+  EXPECT_TRUE(c.explorer.gain.dynamic_on);
+  EXPECT_EQ(c.explorer.gain.dynamic_min_changes, 1u);
+  EXPECT_TRUE(c.explorer.gain.dynamic_once_per_block);
+  sim::WorldParseResult w = sim::load_world(c.world);
+  ASSERT_TRUE(w.ok);
+  MissionResult r;
+  std::string error;
+  ASSERT_TRUE(run_mission(c, w.world, &r, nullptr, &error)) << error;
+  ASSERT_EQ(r.records.size(), 3u);
+  EXPECT_EQ(r.collisions, 0u);
+  EXPECT_EQ(r.return_home_rate, 1.0);
+}
+
 TEST(Mission, SameSeedSameMission) {
   MissionConfig c = light("empty-room", 1);
   sim::WorldParseResult w = sim::load_world(c.world);

@@ -1,6 +1,7 @@
 // revisit experiments: the thesis's exploration experiments (§4.2): three environments x
 // {no objects, static objects + dynamic gain off, dynamic objects + gain off, dynamic + gain on},
-// one report with every heat map and the metrics side by side, checked against issue 6's targets.
+// plus dynamic objects with Revisit's gated gain, one report with every heat map and the
+// metrics side by side, checked against issue 6's targets.
 #include <sys/stat.h>
 
 #include <cmath>
@@ -22,19 +23,21 @@ struct Run {
   std::string world;  // built-in world
   std::string setup;  // "no objects", ...
   bool static_objects = false;
-  bool dynamic_gain = false;
+  std::string gain = "off";  // --dynamic-gain: off, on (thesis) or gated
 };
 
 std::vector<Run> thesis_runs(const std::vector<std::string>& envs) {
   std::vector<Run> runs;
   for (const std::string& env : envs) {
-    runs.push_back({env + "-none", env, "no objects", false, false});
+    runs.push_back({env + "-none", env, "no objects", false, "off"});
     runs.push_back(
-        {env + "-static-off", env + "-dynamic", "static objects, gain off", true, false});
+        {env + "-static-off", env + "-dynamic", "static objects, gain off", true, "off"});
     runs.push_back(
-        {env + "-dynamic-off", env + "-dynamic", "dynamic objects, gain off", false, false});
+        {env + "-dynamic-off", env + "-dynamic", "dynamic objects, gain off", false, "off"});
     runs.push_back(
-        {env + "-dynamic-on", env + "-dynamic", "dynamic objects, gain on", false, true});
+        {env + "-dynamic-on", env + "-dynamic", "dynamic objects, gain on", false, "on"});
+    runs.push_back(
+        {env + "-dynamic-gated", env + "-dynamic", "dynamic objects, gated gain", false, "gated"});
   }
   return runs;
 }
@@ -136,12 +139,12 @@ int run(CommandContext& context) {
     for (const std::string& env : envs) {
       f << "## " << env << "\n\n";
       f << "| no objects | static objects, gain off | dynamic objects, gain off | dynamic objects, "
-           "gain on |\n|---|---|---|---|\n|";
-      const std::string ids[4] = {env + "-none", env + "-static-off", env + "-dynamic-off",
-                                  env + "-dynamic-on"};
+           "gain on (thesis) | dynamic objects, gated gain (Revisit) |\n|---|---|---|---|---|\n|";
+      const std::string ids[5] = {env + "-none", env + "-static-off", env + "-dynamic-off",
+                                  env + "-dynamic-on", env + "-dynamic-gated"};
       for (const std::string& id : ids) f << " ![" << id << "](" << id << "/visitation.png) |";
-      f << "\n\n| metric | no objects | static, off | dynamic, off | dynamic, on |\n"
-           "|---|---|---|---|---|\n";
+      f << "\n\n| metric | no objects | static, off | dynamic, off | dynamic, on | dynamic, gated "
+           "|\n|---|---|---|---|---|---|\n";
       auto row = [&](const std::string& name, auto value) {
         f << "| " << name << " |";
         for (const std::string& id : ids) {
@@ -229,32 +232,37 @@ int run(CommandContext& context) {
       target("four rooms, no objects: each room visited in 20–30% of sessions", m, met);
     }
     for (const std::string& env : envs) {
-      if (!results.count(env + "-dynamic-off") || !results.count(env + "-dynamic-on")) continue;
-      const RunNumbers& off = results.at(env + "-dynamic-off");
-      const RunNumbers& on = results.at(env + "-dynamic-on");
-      const std::string g = off.dynamic_region;
-      if (g.empty()) continue;
-      const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
-      const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;
-      target(env + ": dynamic region (" + g + ") visitation ≥ 1.5× with the gain on",
-             fixed(r_on) + " on vs " + fixed(r_off) + " off (" +
-                 (r_off > 0 ? fixed(r_on / r_off) + "×" : std::string("off = 0")) + ")",
-             r_off > 0 ? r_on >= 1.5 * r_off : r_on > 0);
-      bool others = true;
-      std::string m;
-      for (const auto& [name, rate] : off.regions) {
-        if (name == g) continue;
-        const double r2 = on.regions.count(name) ? on.regions.at(name) : 0.0;
-        others = others && r2 >= 0.5 * rate;
-        m += name + " " + fixed(r2) + "/" + fixed(rate) + " ";
-      }
-      target(env + ": no other region below 50% of its gain-off rate (on/off)", m, others);
-      const bool have = off.latency_count && on.latency_count;
-      target(env + ": median detection latency on ≤ 0.6× off",
-             have
-                 ? fixed(on.latency_median, 1) + " vs " + fixed(off.latency_median, 1) + " sessions"
+      for (const char* gain : {"on", "gated"}) {
+        const std::string on_id = env + "-dynamic-" + gain;
+        if (!results.count(env + "-dynamic-off") || !results.count(on_id)) continue;
+        const RunNumbers& off = results.at(env + "-dynamic-off");
+        const RunNumbers& on = results.at(on_id);
+        const std::string g = off.dynamic_region;
+        if (g.empty()) continue;
+        const std::string what =
+            env + ", " + (std::string(gain) == "on" ? "thesis gain" : "gated gain");
+        const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
+        const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;
+        target(what + ": dynamic region (" + g + ") visitation ≥ 1.5× with the gain on",
+               fixed(r_on) + " on vs " + fixed(r_off) + " off (" +
+                   (r_off > 0 ? fixed(r_on / r_off) + "×" : std::string("off = 0")) + ")",
+               r_off > 0 ? r_on >= 1.5 * r_off : r_on > 0);
+        bool others = true;
+        std::string m;
+        for (const auto& [name, rate] : off.regions) {
+          if (name == g) continue;
+          const double r2 = on.regions.count(name) ? on.regions.at(name) : 0.0;
+          others = others && r2 >= 0.5 * rate;
+          m += name + " " + fixed(r2) + "/" + fixed(rate) + " ";
+        }
+        target(what + ": no other region below 50% of its gain-off rate (on/off)", m, others);
+        const bool have = off.latency_count && on.latency_count;
+        target(
+            what + ": median detection latency on ≤ 0.6× off",
+            have ? fixed(on.latency_median, 2) + " vs " + fixed(off.latency_median, 2) + " sessions"
                  : std::string("no changes measured"),
-             have && on.latency_median <= 0.6 * off.latency_median);
+            have && on.latency_median <= 0.6 * off.latency_median);
+      }
     }
     f << "\nThe replan-time target (≤ 20 ms median at the thesis configuration) is measured by "
          "`revisit-bench-explore`; the replan times above include growing the tree on the live "
@@ -273,7 +281,8 @@ int run(CommandContext& context) {
     cfg.sessions = static_cast<int>(flags.get_int("sessions"));
     cfg.seed = static_cast<std::uint64_t>(flags.get_int("seed"));
     cfg.static_objects = run.static_objects;
-    cfg.explorer.gain.dynamic_on = run.dynamic_gain;
+    cfg.explorer.gain.dynamic_on = run.gain != "off";
+    if (run.gain == "gated") explore_port::use_gated_dynamic_gain(&cfg.explorer.gain);
     cfg.sensor_noise_ratio = flags.get_double("sensor-noise");
     cfg.localisation_noise_ratio = flags.get_double("loc-noise");
     sim::WorldParseResult world = sim::load_world(run.world);
@@ -283,8 +292,8 @@ int run(CommandContext& context) {
     label.flags =
         "revisit explore --world " + run.world + " --sessions " + std::to_string(cfg.sessions) +
         " --objects " + (run.static_objects ? "static" : "dynamic") + " --dynamic-gain " +
-        (run.dynamic_gain ? "on" : "off") + " --seed " + std::to_string(cfg.seed) +
-        " --sensor-noise " + format_double(cfg.sensor_noise_ratio) + " --loc-noise " +
+        run.gain + " --seed " + std::to_string(cfg.seed) + " --sensor-noise " +
+        format_double(cfg.sensor_noise_ratio) + " --loc-noise " +
         format_double(cfg.localisation_noise_ratio) +
         (flags.get_string("config").empty() ? "" : " --config " + flags.get_string("config")) +
         " --out " + dir;
@@ -311,7 +320,7 @@ int run(CommandContext& context) {
 const Command& command_experiments() {
   static const Command command{"experiments",
                                "the thesis's exploration experiments (4.2): 3 environments x 4 "
-                               "setups, one report",
+                               "setups and Revisit's gated gain, one report",
                                declare, run};
   return command;
 }

@@ -16,8 +16,9 @@ void declare(FlagSet& flags) {
                    "built-in world (empty-room, four-rooms, apartment, each also -dynamic) or a "
                    "world file");
   flags.add_int("sessions", 24, "number of sessions", 1, 100000);
-  flags.add_enum("dynamic-gain", "on", {"on", "off"},
-                 "the dynamic term of the information gain (thesis: off/on runs)");
+  flags.add_enum("dynamic-gain", "on", {"on", "off", "gated"},
+                 "the dynamic term of the information gain: thesis off/on, or gated (only where "
+                 "the map saw changes, once per block and session, w_beta 300)");
   flags.add_enum("objects", "dynamic", {"dynamic", "static"},
                  "dynamic boxes redrawn every session, or always present");
   flags.add_double("sensor-noise", 0.0, "per-point range noise, sigma / voxel size", 0.0, 100.0);
@@ -42,9 +43,14 @@ int run(CommandContext& context) {
   cfg.static_objects = flags.get_string("objects") == "static";
   cfg.sensor_noise_ratio = flags.get_double("sensor-noise");
   cfg.localisation_noise_ratio = flags.get_double("loc-noise");
+  const std::string dynamic_gain = flags.get_string("dynamic-gain");
   if (flags.is_set("dynamic-gain") || flags.get_string("config").empty()) {
-    cfg.explorer.gain.dynamic_on = flags.get_string("dynamic-gain") == "on";
+    cfg.explorer.gain.dynamic_on = dynamic_gain != "off";
+    if (dynamic_gain == "gated") explore_port::use_gated_dynamic_gain(&cfg.explorer.gain);
   }
+  const std::string gain_mode = !cfg.explorer.gain.dynamic_on ? "off"
+                                : dynamic_gain == "gated"     ? "gated"
+                                                              : "on";
   sim::WorldParseResult world = sim::load_world(cfg.world);
   if (!world.ok) {
     for (const sim::WorldError& e : world.errors) std::fprintf(stderr, "%s\n", e.text().c_str());
@@ -56,12 +62,11 @@ int run(CommandContext& context) {
                 (world.world.dynamic_count() == 0 ? "no objects"
                  : cfg.static_objects             ? "static objects"
                                                   : "dynamic objects") +
-                ", dynamic gain " + (cfg.explorer.gain.dynamic_on ? "on" : "off");
+                ", dynamic gain " + gain_mode;
   label.flags =
       "revisit explore --world " + cfg.world + " --sessions " + std::to_string(cfg.sessions) +
-      " --objects " + flags.get_string("objects") + " --dynamic-gain " +
-      (cfg.explorer.gain.dynamic_on ? "on" : "off") + " --sensor-noise " +
-      format_double(cfg.sensor_noise_ratio) + " --loc-noise " +
+      " --objects " + flags.get_string("objects") + " --dynamic-gain " + gain_mode +
+      " --sensor-noise " + format_double(cfg.sensor_noise_ratio) + " --loc-noise " +
       format_double(cfg.localisation_noise_ratio) + " --seed " + std::to_string(cfg.seed) +
       (flags.get_string("config").empty() ? "" : " --config " + flags.get_string("config")) +
       " --out " + dir;

@@ -66,6 +66,13 @@ MissionConfig default_mission_config() {
   return c;
 }
 
+void use_gated_dynamic_gain(explore::GainConfig* gain) {
+  gain->dynamic_on = true;
+  gain->w_dynamic = kGatedDynamicWeight;
+  gain->dynamic_min_changes = 1;
+  gain->dynamic_once_per_block = true;
+}
+
 std::vector<ConfigParam> config_params(MissionConfig& c) {
   using T = ConfigParam::Type;
   explore::ExplorerConfig& e = c.explorer;
