@@ -231,8 +231,8 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   const float lo[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
   const float hi[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
   const float pm[3] = {p.x, p.y, p.z};
-  counted_count_ = 0;
-  origin_block_ = lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3);
+  origin_block_ =
+      lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3, &origin_block_checked_);
   near_origin_index_ = near_half_ * (1 + static_cast<std::int32_t>(near_side_) +
                                      static_cast<std::int32_t>(near_side_ * near_side_));
   std::uint32_t steps = 0;
@@ -268,14 +268,17 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
 }
 
 // Block (bx, by, bz) through the direct-mapped cache.
-GainEvaluator::BlockCacheEntry* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
-                                                            std::int32_t by, std::int32_t bz) {
+const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
+                                              std::int32_t by, std::int32_t bz, bool* checked) {
   const std::uint32_t h =
       (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
        static_cast<std::uint32_t>(bz) * 83492791u) &
       (kBlockCacheSize - 1u);
   BlockCacheEntry& e = block_cache_[h];
-  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) return &e;
+  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) {
+    *checked = e.checked;
+    return e.voxels;
+  }
   e.generation = generation_;
   e.x = bx;
   e.y = by;
@@ -288,23 +291,8 @@ GainEvaluator::BlockCacheEntry* GainEvaluator::lookup_block(const VoxelSource& m
     }
   }
   ++stats_.block_lookups;
-  return &e;
-}
-
-// Whether block (bx, by, bz) has not yet given an occupied dynamic voxel in this evaluation;
-// notes it. A linear scan: only gated dynamic hits get here, a handful per view.
-bool GainEvaluator::first_in_block(std::int32_t bx, std::int32_t by, std::int32_t bz) {
-  for (std::uint32_t i = 0; i < counted_count_; ++i) {
-    const std::int32_t* b = counted_blocks_[i];
-    if (b[0] == bx && b[1] == by && b[2] == bz) return false;
-  }
-  if (counted_count_ < kCountedBlocks) {
-    std::int32_t* b = counted_blocks_[counted_count_++];
-    b[0] = bx;
-    b[1] = by;
-    b[2] = bz;
-  }
-  return true;
+  *checked = e.checked;
+  return e.voxels;
 }
 
 // Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
@@ -382,9 +370,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   // Step after which the oldest pending term is committed (none pending: never).
   constexpr std::uint32_t kNever = 0xFFFFFFFFu;
   std::uint32_t next_commit = kNever;
-  BlockCacheEntry* entry = origin_block_;
-  const map::Voxel* block = entry->voxels;
-  const bool occupied_block_once = config_.dynamic_occupied_block_once;
+  const map::Voxel* block = origin_block_;
+  bool checked = origin_block_checked_;
   // In-block index of the key (map::local_index), kept up to date step by step.
   auto local_of = [&]() { return (kx & 7) | ((ky & 7) << 3) | ((kz & 7) << 6); };
   std::int32_t local = local_of();
@@ -427,10 +414,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       } while (!wrapped && t < end_t);
       n += k;
       if (unknown_on) sum += w_unknown * static_cast<float>(k);
-      if (wrapped && t < end_t) {
-        entry = lookup_block(map, kx >> 3, ky >> 3, kz >> 3);
-        block = entry->voxels;
-      }
+      if (wrapped && t < end_t) block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3, &checked);
       local = local_of();
       continue;
     }
@@ -463,9 +447,9 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
             const std::uint32_t since = current - v.last_session;
             sum += w_rev * sigma_table_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
           }
-          if (dynamic_on && !entry->checked && map::n_fo(v) + map::n_of(v) >= min_changes) {
+          if (dynamic_on && !checked && map::n_fo(v) + map::n_of(v) >= min_changes) {
             if (occupied) {
-              if (counted && (!occupied_block_once || first_in_block(kx >> 3, ky >> 3, kz >> 3))) {
+              if (counted) {
                 sum += w_dyn * static_cast<float>(map::n_of(v) + 1u) * recip_[map::n_occ(v)];
               }
             } else {
@@ -487,8 +471,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
       }
     }
     if (advance()) {
-      entry = lookup_block(map, kx >> 3, ky >> 3, kz >> 3);
-      block = entry->voxels;
+      block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3, &checked);
       local = local_of();
     }
   }

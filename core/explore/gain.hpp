@@ -39,10 +39,6 @@ struct GainConfig {
   // carries no dynamic term: a changing object is checked once it has been seen from one side,
   // instead of pulling the robot round it to see every face (off in the thesis).
   bool dynamic_once_per_block = false;
-  // When true, occupied dynamic voxels count once per block per evaluation (the first one a ray
-  // meets): an object is worth the same seen from near or far, so checking it does not pull
-  // the robot up close (off in the thesis).
-  bool dynamic_occupied_block_once = false;
 
   // Only voxels inside these bounds count; rays stop where they leave them.
   plan::Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};
@@ -119,9 +115,9 @@ class GainEvaluator {
   float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                  const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
   void forget_blocks();
-  struct BlockCacheEntry;
-  BlockCacheEntry* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
-                                std::int32_t bz);
+  // `checked`: whether the block counts as checked for the dynamic term (see GainConfig).
+  const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
+                                 std::int32_t bz, bool* checked);
 
   GainConfig config_{};
   float res_m_ = 0.1f;
@@ -147,7 +143,7 @@ class GainEvaluator {
     std::int32_t x = 0, y = 0, z = 0;
     std::uint32_t generation = 0;
     const map::Voxel* voxels = nullptr;
-    bool checked = false;  // any voxel seen in the open session (dynamic_once_per_block)
+    bool checked = false;
   };
   static constexpr std::uint32_t kBlockCacheSize = 1024;
   BlockCacheEntry block_cache_[kBlockCacheSize];
@@ -155,13 +151,8 @@ class GainEvaluator {
   bool hold_blocks_ = false;
   std::uint32_t open_session_ = 0;
   std::uint32_t current_session_ = 0;
-  BlockCacheEntry* origin_block_ = nullptr;
-  // Blocks whose occupied dynamic voxel was counted in this evaluation
-  // (dynamic_occupied_block_once); past the capacity, voxels count as without the rule.
-  static constexpr std::uint32_t kCountedBlocks = 64;
-  std::int32_t counted_blocks_[kCountedBlocks][3] = {};
-  std::uint32_t counted_count_ = 0;
-  bool first_in_block(std::int32_t bx, std::int32_t by, std::int32_t bz);
+  const map::Voxel* origin_block_ = nullptr;
+  bool origin_block_checked_ = false;
   std::int32_t near_origin_index_ = 0;
 
   GainStats stats_{};

@@ -269,7 +269,6 @@ float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec
                           std::uint32_t first, std::uint32_t window) {
   std::set<std::tuple<int, int, int>> seen;
   std::set<std::tuple<int, int, int>> dynamic_counted;
-  std::set<std::tuple<int, int, int>> dynamic_blocks;  // dynamic_occupied_block_once
   float total = 0.0f;
   const float phi = m.resolution_m() / c.range_m;
   const std::uint32_t open = m.open_session();
@@ -298,13 +297,7 @@ float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec
             }
             if (c.dynamic_on && !block_checked(m, c, k) &&
                 map::n_fo(v) + map::n_of(v) >= c.dynamic_min_changes) {
-              if (occupied && fresh) {
-                const VoxelKey b = map::block_of(k);
-                if (!c.dynamic_occupied_block_once ||
-                    dynamic_blocks.insert({b.x, b.y, b.z}).second) {
-                  total += c.w_dynamic * map::p_of(v);
-                }
-              }
+              if (occupied && fresh) total += c.w_dynamic * map::p_of(v);
               if (!occupied) dy = c.w_dynamic * phi * map::p_fo(v);
             }
           }
@@ -418,28 +411,6 @@ TEST(Gain, OncePerBlockBestYawMatchesBruteForce) {
   GainResult without;
   ASSERT_EQ(all.gain.evaluate(m, p, &without), Status::kOk);
   EXPECT_LT(r.gain, 0.99f * without.gain);
-}
-
-// Occupied dynamic voxels once per block: over the whole circle (a block hit from two bins
-// counts for the first, so a window alone may differ) the sum matches brute force, and it is
-// less than without the rule.
-TEST(Gain, OccupiedOncePerBlockMatchesBruteForceOverTheCircle) {
-  GainConfig c = only(false, true, false);
-  c.range_m = 4.5f;
-  c.ray_rows = 3;
-  c.dynamic_occupied_block_once = true;
-  Evaluator e{c};
-  HandMap m = random_room(8);
-  const plan::Vec3f p{0.081f, 0.07f, 0.02f};
-  GainResult r;
-  ASSERT_EQ(e.gain.evaluate(m, p, &r), Status::kOk);
-  float total = 0.0f;
-  for (std::uint32_t b = 0; b < c.yaw_bins; ++b) total += e.gain.bin_gains()[b];
-  const float reference = reference_view_gain(m, c, p, 0, c.yaw_bins);
-  EXPECT_GT(reference, 0.0f);
-  EXPECT_NEAR(total, reference, 1e-3f * reference);
-  c.dynamic_occupied_block_once = false;
-  EXPECT_LT(reference, 0.99f * reference_view_gain(m, c, p, 0, c.yaw_bins));
 }
 
 TEST(Gain, PrefixSumWindowEqualsDirectWindowSums) {
