@@ -50,7 +50,7 @@ MissionConfig default_mission_config();
 // weighted so that a changing object competes with a room not seen for a few sessions. With the
 // thesis's wβ = 1 the term is a few rays' worth beside thousands of revisit voxels, and a larger
 // wβ alone mostly rewards rarely seen static space (its prior p is 1/2).
-constexpr float kGatedDynamicWeight = 300.0f;
+constexpr float kGatedDynamicWeight = 200.0f;
 void use_gated_dynamic_gain(explore::GainConfig* gain);
 
 // One named, documented parameter of MissionConfig (for config files and the report).
