@@ -75,6 +75,102 @@ void first_dir(const void* o1, const void* o2, ccd_vec3_t* dir) {
   }
 }
 
+// ---- exact tests of the swept body against the voxel cube, in the voxel's frame ----
+// The cube is [-1/2, 1/2]^3 and the body is swept along a + t (b - a), t in [0, 1]. They meet iff
+// the segment meets cube + body (the body is symmetric): for the cylinder that is (square +
+// disk) x slab, for the box a larger box. A verdict is only settled with a clearance of kBand
+// (voxel units) either way, far above the rounding of these few operations and of GJK; the
+// cases in between go to GJK as before, so no verdict changes.
+enum class Exact { kMiss, kHit, kUnsure };
+constexpr ccd_real_t kHalf = CCD_REAL(0.5);
+constexpr ccd_real_t kBand = CCD_REAL(1e-4);
+
+// Narrows [*t0, *t1] to where |p0 + t d| <= h; false when that is empty.
+bool clip_centred(ccd_real_t p0, ccd_real_t d, ccd_real_t h, ccd_real_t* t0, ccd_real_t* t1) {
+  if (d == CCD_ZERO) return p0 >= -h && p0 <= h && *t0 <= *t1;
+  ccd_real_t ta = (-h - p0) / d;
+  ccd_real_t tb = (h - p0) / d;
+  if (ta > tb) {
+    const ccd_real_t t = ta;
+    ta = tb;
+    tb = t;
+  }
+  if (ta > *t0) *t0 = ta;
+  if (tb < *t1) *t1 = tb;
+  return *t0 <= *t1;
+}
+
+// Squared distance from (x, y) to the square [-1/2, 1/2]^2.
+ccd_real_t square_distance2(ccd_real_t x, ccd_real_t y) {
+  const ccd_real_t dx = CCD_FABS(x) > kHalf ? CCD_FABS(x) - kHalf : CCD_ZERO;
+  const ccd_real_t dy = CCD_FABS(y) > kHalf ? CCD_FABS(y) - kHalf : CCD_ZERO;
+  return dx * dx + dy * dy;
+}
+
+// Squared distance from (cx, cy) to the 2-D segment p q.
+ccd_real_t segment_distance2(ccd_real_t cx, ccd_real_t cy, const ccd_real_t p[2],
+                             const ccd_real_t q[2]) {
+  const ccd_real_t vx = q[0] - p[0], vy = q[1] - p[1];
+  const ccd_real_t len2 = vx * vx + vy * vy;
+  ccd_real_t t = CCD_ZERO;
+  if (len2 > CCD_ZERO) {
+    t = ((cx - p[0]) * vx + (cy - p[1]) * vy) / len2;
+    t = t < CCD_ZERO ? CCD_ZERO : (t > CCD_ONE ? CCD_ONE : t);
+  }
+  const ccd_real_t ex = p[0] + t * vx - cx, ey = p[1] + t * vy - cy;
+  return ex * ex + ey * ey;
+}
+
+// Squared distance in the xy plane between the square and the segment's part t in [u0, u1]:
+// zero if they cross, else attained at an end of the segment or at a corner of the square.
+ccd_real_t square_segment_distance2(const ccd_real_t a[3], const ccd_real_t d[3], ccd_real_t u0,
+                                    ccd_real_t u1) {
+  ccd_real_t c0 = u0, c1 = u1;
+  if (clip_centred(a[0], d[0], kHalf, &c0, &c1) && clip_centred(a[1], d[1], kHalf, &c0, &c1)) {
+    return CCD_ZERO;
+  }
+  const ccd_real_t p[2] = {a[0] + u0 * d[0], a[1] + u0 * d[1]};
+  const ccd_real_t q[2] = {a[0] + u1 * d[0], a[1] + u1 * d[1]};
+  ccd_real_t best = square_distance2(p[0], p[1]);
+  const ccd_real_t at_q = square_distance2(q[0], q[1]);
+  if (at_q < best) best = at_q;
+  for (int corner = 0; corner < 4; ++corner) {
+    const ccd_real_t cx = (corner & 1) != 0 ? kHalf : -kHalf;
+    const ccd_real_t cy = (corner & 2) != 0 ? kHalf : -kHalf;
+    const ccd_real_t e = segment_distance2(cx, cy, p, q);
+    if (e < best) best = e;
+  }
+  return best;
+}
+
+Exact cylinder_exact(const SweptBody& s) {
+  const ccd_real_t d[3] = {s.b[0] - s.a[0], s.b[1] - s.a[1], s.b[2] - s.a[2]};
+  const ccd_real_t slab = kHalf + s.half[2];
+  ccd_real_t o0 = CCD_ZERO, o1 = CCD_ONE;
+  if (!clip_centred(s.a[2], d[2], slab + kBand, &o0, &o1)) return Exact::kMiss;
+  const ccd_real_t outer = s.radius + kBand;
+  if (square_segment_distance2(s.a, d, o0, o1) > outer * outer) return Exact::kMiss;
+  ccd_real_t i0 = CCD_ZERO, i1 = CCD_ONE;
+  const ccd_real_t inner = s.radius - kBand;
+  if (inner > CCD_ZERO && clip_centred(s.a[2], d[2], slab - kBand, &i0, &i1) &&
+      square_segment_distance2(s.a, d, i0, i1) < inner * inner) {
+    return Exact::kHit;
+  }
+  return Exact::kUnsure;
+}
+
+Exact box_exact(const SweptBody& s) {
+  ccd_real_t o0 = CCD_ZERO, o1 = CCD_ONE, i0 = CCD_ZERO, i1 = CCD_ONE;
+  bool inner = true;
+  for (int k = 0; k < 3; ++k) {
+    const ccd_real_t d = s.b[k] - s.a[k];
+    const ccd_real_t h = kHalf + s.half[k];
+    if (!clip_centred(s.a[k], d, h + kBand, &o0, &o1)) return Exact::kMiss;
+    inner = inner && clip_centred(s.a[k], d, h - kBand, &i0, &i1);
+  }
+  return inner ? Exact::kHit : Exact::kUnsure;
+}
+
 // Narrows [t0, t1] to the parameters where p0 + t*d lies in [lo, hi]; false when empty.
 bool clip(float p0, float d, float lo, float hi, float* t0, float* t1) {
   if (d == 0.0f) return p0 >= lo && p0 <= hi && *t0 <= *t1;
@@ -195,6 +291,13 @@ bool MapEdgeChecker::voxel_hits(const Vec3f& a, const Vec3f& b, const map::Voxel
     body.half[2] = (static_cast<ccd_real_t>(config_.body.half_extents_m.z) + m) * k;
   } else {
     body.half[2] = (static_cast<ccd_real_t>(config_.body.half_height_m) + m) * k;
+  }
+  const Exact exact = config_.body.shape == BodyConfig::Shape::kCylinder ? cylinder_exact(body)
+                      : config_.body.shape == BodyConfig::Shape::kBox    ? box_exact(body)
+                                                                         : Exact::kUnsure;
+  if (exact != Exact::kUnsure) {
+    ++stats_.voxels_exact;
+    return exact == Exact::kHit;
   }
   VoxelCube cube{};
   cube.half = static_cast<ccd_real_t>(0.5);

@@ -31,6 +31,7 @@ struct MapCheckerStats {
   std::uint64_t edges_too_big = 0;        // more voxels than max_voxels_per_edge
   std::uint64_t voxels_visited = 0;       // state() look-ups
   std::uint64_t voxels_sure_hit = 0;      // blocked voxel centre inside the swept body
+  std::uint64_t voxels_exact = 0;         // settled by the exact cylinder / box test, no GJK
   std::uint64_t gjk_calls = 0;
   std::uint64_t block_lookups = 0;  // BlockSource::block() calls (with a block source)
 };

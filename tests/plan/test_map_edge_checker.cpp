@@ -129,7 +129,8 @@ TEST_P(CheckerVsBruteForce, AgreesOnRandomEdgesInClutter) {
   }
   EXPECT_GT(free_count, 50);
   EXPECT_GT(hit_count, 50);
-  EXPECT_GT(checker.stats().gjk_calls, 0u);
+  // The narrow phase ran (the box and the cylinder settle nearly every voxel without GJK).
+  EXPECT_GT(checker.stats().gjk_calls + checker.stats().voxels_exact, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(Bodies, CheckerVsBruteForce,
