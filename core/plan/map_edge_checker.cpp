@@ -371,6 +371,32 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
       // With a block source, a column reads its block once per 8 voxels (same states).
       const map::Voxel* column_block = nullptr;
       const std::int32_t column_offset = (ix & 7) | ((iy & 7) << 3);
+      const std::uint32_t column_voxels =
+          z_hi >= z_lo ? static_cast<std::uint32_t>(z_hi - z_lo) + 1u : 0u;
+      if (blocks_ != nullptr && column_voxels <= config_.max_voxels_per_edge - visited) {
+        // The whole column is within the budget: block by block, with no per-voxel budget or
+        // block test (same voxels, same order).
+        for (std::int32_t iz = z_lo; iz <= z_hi;) {
+          const std::int32_t run_end = (iz | 7) < z_hi ? (iz | 7) : z_hi;
+          const map::Voxel* voxels = block_at(ix >> 3, iy >> 3, iz >> 3);
+          if (voxels == nullptr && config_.unknown_traversable) {
+            iz = run_end + 1;
+            continue;
+          }
+          for (; iz <= run_end; ++iz) {
+            const bool hit_candidate =
+                voxels == nullptr ||
+                blocked(map::state_of(voxels[column_offset | ((iz & 7) << 6)]));
+            if (hit_candidate && voxel_hits(a, b, map::VoxelKey{ix, iy, iz})) {
+              stats_.voxels_visited += visited + static_cast<std::uint32_t>(iz - z_lo) + 1u;
+              ++stats_.edges_blocked;
+              return false;
+            }
+          }
+        }
+        visited += column_voxels;
+        continue;
+      }
       for (std::int32_t iz = z_lo; iz <= z_hi; ++iz) {
         if (++visited > config_.max_voxels_per_edge) {
           stats_.voxels_visited += visited - 1;
