@@ -31,6 +31,15 @@ float wrap_pi(float a) {
   return a;
 }
 
+// v if keep, else +0, without a branch (whether another ray was first is not predictable).
+float keep_if(float v, bool keep) {
+  std::uint32_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  bits &= 0u - static_cast<std::uint32_t>(keep);
+  std::memcpy(&v, &bits, sizeof v);
+  return v;
+}
+
 std::int32_t floor_to_int(float v) { return static_cast<std::int32_t>(std::floor(v)); }
 
 // Ray directions in evaluation order: bin-major, then column, then row.
@@ -164,6 +173,12 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
         1.0f / (1.0f + std::exp(-config.sigmoid_a * (static_cast<float>(d) - config.sigmoid_b)));
   }
   for (std::uint32_t n = 0; n < 130; ++n) recip_[n] = 1.0f / static_cast<float>(n + 2u);
+  static_assert(sizeof(revisit_term_) == sizeof(float) * kSigmaEntries, "one per sigma entry");
+  for (std::uint32_t d = 0; d < kSigmaEntries; ++d) revisit_term_[d] = config.w_revisit * sigma[d];
+  for (std::uint32_t n = 0; n <= map::kCounterMax; ++n) {
+    free_dyn_factor_[n] = config.w_dynamic * phi_ * static_cast<float>(n + 1u);
+    occ_dyn_factor_[n] = config.w_dynamic * static_cast<float>(n + 1u);
+  }
   std::memset(bins, 0, sizeof(float) * config.yaw_bins);
   ray_bin_ = ray_bin;
   bins_ = bins;
@@ -208,6 +223,42 @@ void GainEvaluator::best_window(std::uint32_t* first_bin, float* gain) const {
   }
   *first_bin = best;
   *gain = best_gain;
+}
+
+// Block (bx, by, bz) through the direct-mapped cache. The hit path is inlined into the rays'
+// loops; a call there would spill their registers at every block a ray enters.
+inline const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
+                                                     std::int32_t by, std::int32_t bz,
+                                                     bool* checked) {
+  const std::uint32_t h =
+      (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
+       static_cast<std::uint32_t>(bz) * 83492791u) &
+      (kBlockCacheSize - 1u);
+  BlockCacheEntry& e = block_cache_[h];
+  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) {
+    *checked = e.checked;
+    return e.voxels;
+  }
+  return fill_block(map, &e, bx, by, bz, checked);
+}
+
+__attribute__((noinline)) const map::Voxel* GainEvaluator::fill_block(
+    const VoxelSource& map, BlockCacheEntry* e, std::int32_t bx, std::int32_t by, std::int32_t bz,
+    bool* checked) {
+  e->generation = generation_;
+  e->x = bx;
+  e->y = by;
+  e->z = bz;
+  e->voxels = map.block(map::VoxelKey{bx, by, bz});
+  e->checked = false;
+  if (config_.dynamic_once_per_block && e->voxels != nullptr && open_session_ != 0u) {
+    for (std::uint32_t i = 0; i < map::kBlockVoxels && !e->checked; ++i) {
+      e->checked = e->voxels[i].last_session == open_session_;
+    }
+  }
+  ++stats_.block_lookups;
+  *checked = e->checked;
+  return e->voxels;
 }
 
 Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, GainResult* out) {
@@ -267,34 +318,6 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   return Status::kOk;
 }
 
-// Block (bx, by, bz) through the direct-mapped cache.
-const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
-                                              std::int32_t by, std::int32_t bz, bool* checked) {
-  const std::uint32_t h =
-      (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
-       static_cast<std::uint32_t>(bz) * 83492791u) &
-      (kBlockCacheSize - 1u);
-  BlockCacheEntry& e = block_cache_[h];
-  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) {
-    *checked = e.checked;
-    return e.voxels;
-  }
-  e.generation = generation_;
-  e.x = bx;
-  e.y = by;
-  e.z = bz;
-  e.voxels = map.block(map::VoxelKey{bx, by, bz});
-  e.checked = false;
-  if (config_.dynamic_once_per_block && e.voxels != nullptr && open_session_ != 0u) {
-    for (std::uint32_t i = 0; i < map::kBlockVoxels && !e.checked; ++i) {
-      e.checked = e.voxels[i].last_session == open_session_;
-    }
-  }
-  ++stats_.block_lookups;
-  *checked = e.checked;
-  return e.voxels;
-}
-
 // Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
 float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                               const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
@@ -320,25 +343,24 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   const std::int32_t side = static_cast<std::int32_t>(near_side_);
   RayTime tx = t_max[0], ty = t_max[1], tz = t_max[2];
   const RayTime dtx = t_delta[0], dty = t_delta[1], dtz = t_delta[2];
-  std::int32_t kx = okey[0], ky = okey[1], kz = okey[2];
-  const std::int32_t sx = step[0], sy = step[1], sz = step[2];
-  // Change of the near-field index and of the in-block index per step along each axis, and
-  // the local coordinate that means "entered the next block" (0 going up, 7 going down).
-  const std::int32_t nsx = sx, nsy = sy * side, nsz = sz * side * side;
-  const std::int32_t lsx = sx, lsy = sy * 8, lsz = sz * 64;
-  const std::int32_t wx = sx > 0 ? 0 : 7, wy = sy > 0 ? 0 : 7, wz = sz > 0 ? 0 : 7;
+  // Per axis (indexed by the step's axis): the change of the in-block index and of the
+  // near-field index, the in-block bits of that axis and their value at the block face the ray
+  // leaves through (7 going up, 0 going down). Only the block key is kept, not the voxel key.
+  std::int32_t block_key[3] = {okey[0] >> 3, okey[1] >> 3, okey[2] >> 3};
+  const std::int32_t local_step[3] = {step[0], step[1] * 8, step[2] * 64};
+  const std::int32_t near_step[3] = {step[0], step[1] * side, step[2] * side * side};
+  const std::int32_t face_bits[3] = {7, 7 << 3, 7 << 6};
+  const std::int32_t face[3] = {step[0] > 0 ? 7 : 0, step[1] > 0 ? 7 << 3 : 0,
+                                step[2] > 0 ? 7 << 6 : 0};
   const RayTime near_t = to_ray_time(near_radius_m_ * inv_res_);
   const RayTime end_t = to_ray_time(t_end);
   const bool unknown_on = config_.unknown_on;
   const bool dynamic_on = config_.dynamic_on;
+  const std::uint32_t min_changes = config_.dynamic_min_changes;
   const bool revisit_on = config_.revisit_on;
   const float w_unknown = config_.w_unknown;
-  const float w_dyn = config_.w_dynamic;
-  const float w_dyn_free = config_.w_dynamic * phi_;
-  const float w_rev = config_.w_revisit;
-  const std::uint32_t inflation = config_.inflation_steps;
-  const std::uint32_t min_changes = config_.dynamic_min_changes;
-  const std::uint32_t open = open_session_;
+  // No session open: a value no 16-bit stamp can take.
+  const std::uint32_t open = open_session_ == 0u ? 0x10000u : open_session_;
   const std::uint32_t current = current_session_;
 
   // A free voxel's dynamic term counts once, from the first ray that passes it with no
@@ -347,136 +369,179 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   std::uint8_t* const seen_bits = near_bits_;
   std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
   float sum = 0.0f;
-  // Nonzero dynamic terms of free voxels wait here until the ray has gone `inflation` more
-  // steps without meeting an occupied voxel (step numbers are the voxel counter n).
-  constexpr std::uint32_t kPendingMask = 2u * kMaxInflation - 1u;
-  float pending_value[2 * kMaxInflation];
-  std::uint32_t pending_idx[2 * kMaxInflation];
-  std::uint32_t pending_step[2 * kMaxInflation];
-  std::uint32_t pending_head = 0;
-  std::uint32_t pending_count = 0;
-  auto commit_oldest = [&]() {
-    const std::uint32_t idx = pending_idx[pending_head];
-    bool fresh = true;
-    if (idx != kFarVoxel) {
-      const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
-      fresh = (dyn_bits[idx >> 3] & mask) == 0;
-      dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] | mask);
+  // Delay line of the free voxels' dynamic terms, slot = step number n & kLineMask: the term of
+  // step s is added at the first step after s + inflation (in step order, as if it had waited in
+  // a queue), or dropped when an occupied voxel comes first. Empty slots hold +0, which leaves
+  // the sum bit for bit unchanged (it is never -0), so each step adds its slot with no test.
+  // Near the origin the dynamic bit is claimed when the term enters the line and given back
+  // when it is dropped: no other ray runs in between, so that is the same as claiming it late.
+  constexpr std::uint32_t kLineMask = 2u * kMaxInflation - 1u;
+  float line[2 * kMaxInflation] = {};
+  std::uint32_t line_bit[2 * kMaxInflation];  // near-field index claimed at step s, or kFarVoxel
+  const std::int32_t lag = static_cast<std::int32_t>(config_.inflation_steps) + 1;
+  std::int32_t committed = 0;  // every step up to this one has left the line
+  auto commit_due = [&](std::int32_t n) {
+    while (committed + lag < n) {
+      ++committed;
+      sum += line[committed & kLineMask];
+      line[committed & kLineMask] = 0.0f;
     }
-    if (fresh) sum += pending_value[pending_head];
-    pending_head = (pending_head + 1u) & kPendingMask;
-    --pending_count;
   };
-  // Step after which the oldest pending term is committed (none pending: never).
-  constexpr std::uint32_t kNever = 0xFFFFFFFFu;
-  std::uint32_t next_commit = kNever;
+
   const map::Voxel* block = origin_block_;
   bool checked = origin_block_checked_;
-  // In-block index of the key (map::local_index), kept up to date step by step.
-  auto local_of = [&]() { return (kx & 7) | ((ky & 7) << 3) | ((kz & 7) << 6); };
-  std::int32_t local = local_of();
+  // The dynamic term in this block: on, and the block not checked in the open session.
+  bool dynamic_here = dynamic_on && !checked;
+  auto enter_block = [&]() {
+    block = lookup_block(map, block_key[0], block_key[1], block_key[2], &checked);
+    dynamic_here = dynamic_on && !checked;
+  };
+  std::int32_t local = (okey[0] & 7) | ((okey[1] & 7) << 3) | ((okey[2] & 7) << 6);
   std::int32_t near_idx = near_origin_index_;
-  bool near = true;
-  std::uint32_t n = 0;
+  std::int32_t n = 0;
+  std::int32_t near_last = 0;  // last step taken inside the near field
   RayTime t = 0;
   // One traversal step into the next voxel along the axis whose boundary comes first (ties:
-  // x before y, then the lower of those before z). Returns whether it entered the next block.
+  // x before y, then the lower of those before z). Returns the axis; the caller moves `local`
+  // (one add, or at a block face a flip of that axis' bits) and, in the near field, near_idx.
   auto advance = [&]() {
     const bool x_first = tx < ty;
     const RayTime t_xy = x_first ? tx : ty;
     const bool on_z = tz < t_xy;
+    t = on_z ? tz : t_xy;
     const bool on_x = x_first && !on_z;
     const bool on_y = !x_first && !on_z;
-    t = on_z ? tz : t_xy;
     tx += dtx & (RayTime{0} - RayTime{on_x});
     ty += dty & (RayTime{0} - RayTime{on_y});
     tz += dtz & (RayTime{0} - RayTime{on_z});
-    const std::int32_t mx = -static_cast<std::int32_t>(on_x);
-    const std::int32_t my = -static_cast<std::int32_t>(on_y);
-    const std::int32_t mz = -static_cast<std::int32_t>(on_z);
-    kx += sx & mx;
-    ky += sy & my;
-    kz += sz & mz;
-    near_idx += (nsx & mx) + (nsy & my) + (nsz & mz);
-    local += (lsx & mx) + (lsy & my) + (lsz & mz);
-    return (on_x & ((kx & 7) == wx)) | (on_y & ((ky & 7) == wy)) | (on_z & ((kz & 7) == wz));
+    return (static_cast<std::uint32_t>(on_z) << 1) | static_cast<std::uint32_t>(on_y);
   };
-  while (t < end_t) {
-    if (near && !(t < near_t)) near = false;  // t only grows: nothing is shared from here on
-    if (block == nullptr && !near) {
-      // An unobserved block is unknown throughout and, beyond the near field, shares no voxel
-      // with another ray: count the voxels to where the ray leaves it without reading any.
-      std::uint32_t k = 0;
-      bool wrapped = false;
-      do {
-        ++k;
-        wrapped = advance();
-      } while (!wrapped && t < end_t);
-      n += k;
-      if (unknown_on) sum += w_unknown * static_cast<float>(k);
-      if (wrapped && t < end_t) block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3, &checked);
-      local = local_of();
-      continue;
+  // Moves `local` along `axis`; true when that left the block (block_key moved with it).
+  auto move_local = [&](std::uint32_t axis) {
+    if ((local & face_bits[axis]) == face[axis]) {
+      local ^= face_bits[axis];
+      block_key[axis] += step[axis];
+      return true;
     }
-    ++n;
-    if (n > next_commit) {
-      while (pending_count != 0u && pending_step[pending_head] + inflation < n) commit_oldest();
-      next_commit = pending_count != 0u ? pending_step[pending_head] + inflation : kNever;
-    }
-    bool counted = true;
-    std::uint32_t idx = kFarVoxel;
-    if (near) {
-      idx = static_cast<std::uint32_t>(near_idx);
-      const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
-      if ((seen_bits[idx >> 3] & mask) != 0) {
-        counted = false;
-      } else {
-        seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen_bits[idx >> 3] | mask);
+    local += local_step[axis];
+    return false;
+  };
+  auto drop_pending = [&]() {
+    // Free voxels within `inflation` steps before it carry no dynamic term.
+    for (std::int32_t s = committed < 0 ? 1 : committed + 1; s < n; ++s) {
+      line[s & kLineMask] = 0.0f;
+      if (s <= near_last) {
+        const std::uint32_t idx = line_bit[s & kLineMask];
+        if (idx != kFarVoxel) {
+          dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] & ~(1u << (idx & 7u)));
+        }
       }
     }
+  };
+  // Voxels that may be shared with other rays: each is claimed in the near-field bitmap.
+  const RayTime near_end = near_t < end_t ? near_t : end_t;
+  while (t < near_end) {
+    // One step a voxel and no skips here, so exactly one slot falls due (an unused, zero one
+    // during the first `lag` steps).
+    ++n;
+    committed = n - lag;
+    sum += line[committed & kLineMask];
+    line[committed & kLineMask] = 0.0f;
+    near_last = n;
+    const std::uint32_t idx = static_cast<std::uint32_t>(near_idx);
+    const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
+    const std::uint8_t seen = seen_bits[idx >> 3];
+    const bool counted = (seen & mask) == 0;
+    seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen | mask);
+    line_bit[n & kLineMask] = kFarVoxel;
+    // A voxel another ray entered first adds +0.
     if (block == nullptr) {
-      if (counted && unknown_on) sum += w_unknown;
+      if (unknown_on) sum += keep_if(w_unknown, counted);
     } else {
       const map::Voxel& v = block[local];
       if (v.log_odds == map::kUnknownLogOdds) {
-        if (counted && unknown_on) sum += w_unknown;
+        if (unknown_on) sum += keep_if(w_unknown, counted);
       } else {
         const bool occupied = v.log_odds >= 0;
-        if (open == 0u || v.last_session != open) {  // not yet seen in the open session
-          if (counted && revisit_on) {
+        if (v.last_session != open) {  // not yet seen in the open session
+          if (revisit_on) {
             const std::uint32_t since = current - v.last_session;
-            sum += w_rev * sigma_table_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
+            const float revisit = revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
+            sum += keep_if(revisit, counted);
           }
-          if (dynamic_on && !checked && map::n_fo(v) + map::n_of(v) >= min_changes) {
+          if (dynamic_here && map::n_fo(v) + map::n_of(v) >= min_changes) {
             if (occupied) {
               if (counted) {
-                sum += w_dyn * static_cast<float>(map::n_of(v) + 1u) * recip_[map::n_occ(v)];
+                sum += occ_dyn_factor_[map::n_of(v)] * recip_[map::n_occ(v)];
               }
-            } else {
-              const float dynamic =
-                  w_dyn_free * static_cast<float>(map::n_fo(v) + 1u) * recip_[map::n_free(v)];
-              const std::uint32_t slot = (pending_head + pending_count) & kPendingMask;
-              pending_value[slot] = dynamic;
-              pending_idx[slot] = idx;
-              pending_step[slot] = n;
-              if (pending_count++ == 0u) next_commit = n + inflation;
+            } else if ((dyn_bits[idx >> 3] & mask) == 0) {
+              dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] | mask);
+              line[n & kLineMask] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
+              line_bit[n & kLineMask] = idx;
             }
           }
         }
         if (occupied) {
-          // Free voxels within `inflation` steps before it carry no dynamic term.
-          pending_count = 0;
-          break;
+          drop_pending();
+          *steps += static_cast<std::uint32_t>(n);
+          return sum;
         }
       }
     }
-    if (advance()) {
-      block = lookup_block(map, kx >> 3, ky >> 3, kz >> 3, &checked);
-      local = local_of();
-    }
+    const std::uint32_t axis = advance();
+    near_idx += near_step[axis];
+    if (move_local(axis)) enter_block();
   }
-  while (pending_count != 0u) commit_oldest();
-  *steps += n;
+  // Beyond the near field no voxel is shared: nothing to claim.
+  while (t < end_t) {
+    if (block == nullptr) {
+      // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
+      // without reading any.
+      std::uint32_t k = 0;
+      bool left = false;
+      do {
+        ++k;
+        left = move_local(advance());
+      } while (!left && t < end_t);
+      n += static_cast<std::int32_t>(k);
+      if (unknown_on) sum += w_unknown * static_cast<float>(k);
+      if (left && t < end_t) enter_block();
+      continue;
+    }
+    ++n;
+    // One slot falls due per step; after a skip also those of the skipped steps, in order.
+    if (committed + lag + 1 < n) commit_due(n - 1);
+    committed = n - lag;
+    sum += line[committed & kLineMask];
+    line[committed & kLineMask] = 0.0f;
+    const map::Voxel& v = block[local];
+    if (v.log_odds == map::kUnknownLogOdds) {
+      if (unknown_on) sum += w_unknown;
+    } else {
+      const bool occupied = v.log_odds >= 0;
+      if (v.last_session != open) {  // not yet seen in the open session
+        if (revisit_on) {
+          const std::uint32_t since = current - v.last_session;
+          sum += revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
+        }
+        if (dynamic_here && map::n_fo(v) + map::n_of(v) >= min_changes) {
+          if (occupied) {
+            sum += occ_dyn_factor_[map::n_of(v)] * recip_[map::n_occ(v)];
+          } else {
+            line[n & kLineMask] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
+          }
+        }
+      }
+      if (occupied) {
+        drop_pending();
+        *steps += static_cast<std::uint32_t>(n);
+        return sum;
+      }
+    }
+    if (move_local(advance())) enter_block();
+  }
+  commit_due(n + lag);  // the ray ended with no occupied voxel: every waiting term counts
+  *steps += static_cast<std::uint32_t>(n);
   return sum;
 }
 

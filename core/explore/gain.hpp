@@ -118,6 +118,9 @@ class GainEvaluator {
   // `checked`: whether the block counts as checked for the dynamic term (see GainConfig).
   const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
                                  std::int32_t bz, bool* checked);
+  struct BlockCacheEntry;
+  const map::Voxel* fill_block(const VoxelSource& map, BlockCacheEntry* e, std::int32_t bx,
+                               std::int32_t by, std::int32_t bz, bool* checked);
 
   GainConfig config_{};
   float res_m_ = 0.1f;
@@ -136,6 +139,11 @@ class GainEvaluator {
   float near_radius_m_ = 0.0f;
   float* sigma_table_ = nullptr;  // kSigmaEntries
   float recip_[130] = {};         // 1 / (n + 2) for counters n in [0, 127]
+  // The per-voxel factors that only depend on the config, multiplied once at init (the same
+  // products the terms would form per voxel): wγ·σ(Δ), wβ·φ·(n + 1) and wβ·(n + 1).
+  float revisit_term_[256] = {};  // kSigmaEntries
+  float free_dyn_factor_[128] = {};
+  float occ_dyn_factor_[128] = {};
 
   // Per-evaluation state shared by the rays: a direct-mapped cache of block look-ups, valid for
   // one evaluation (generation-stamped; the map may allocate blocks between evaluations).
