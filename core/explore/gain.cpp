@@ -376,6 +376,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   // Near the origin the dynamic bit is claimed when the term enters the line and given back
   // when it is dropped: no other ray runs in between, so that is the same as claiming it late.
   constexpr std::uint32_t kLineMask = 2u * kMaxInflation - 1u;
+  auto slot = [](std::int32_t at) { return static_cast<std::uint32_t>(at) & kLineMask; };
   float line[2 * kMaxInflation] = {};
   std::uint32_t line_bit[2 * kMaxInflation];  // near-field index claimed at step s, or kFarVoxel
   const std::int32_t lag = static_cast<std::int32_t>(config_.inflation_steps) + 1;
@@ -383,8 +384,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   auto commit_due = [&](std::int32_t n) {
     while (committed + lag < n) {
       ++committed;
-      sum += line[committed & kLineMask];
-      line[committed & kLineMask] = 0.0f;
+      sum += line[slot(committed)];
+      line[slot(committed)] = 0.0f;
     }
   };
 
@@ -429,9 +430,9 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   auto drop_pending = [&]() {
     // Free voxels within `inflation` steps before it carry no dynamic term.
     for (std::int32_t s = committed < 0 ? 1 : committed + 1; s < n; ++s) {
-      line[s & kLineMask] = 0.0f;
+      line[slot(s)] = 0.0f;
       if (s <= near_last) {
-        const std::uint32_t idx = line_bit[s & kLineMask];
+        const std::uint32_t idx = line_bit[slot(s)];
         if (idx != kFarVoxel) {
           dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] & ~(1u << (idx & 7u)));
         }
@@ -445,15 +446,15 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     // during the first `lag` steps).
     ++n;
     committed = n - lag;
-    sum += line[committed & kLineMask];
-    line[committed & kLineMask] = 0.0f;
+    sum += line[slot(committed)];
+    line[slot(committed)] = 0.0f;
     near_last = n;
     const std::uint32_t idx = static_cast<std::uint32_t>(near_idx);
     const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
     const std::uint8_t seen = seen_bits[idx >> 3];
     const bool counted = (seen & mask) == 0;
     seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen | mask);
-    line_bit[n & kLineMask] = kFarVoxel;
+    line_bit[slot(n)] = kFarVoxel;
     // A voxel another ray entered first adds +0.
     if (block == nullptr) {
       if (unknown_on) sum += keep_if(w_unknown, counted);
@@ -476,8 +477,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
               }
             } else if ((dyn_bits[idx >> 3] & mask) == 0) {
               dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] | mask);
-              line[n & kLineMask] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
-              line_bit[n & kLineMask] = idx;
+              line[slot(n)] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
+              line_bit[slot(n)] = idx;
             }
           }
         }
@@ -512,8 +513,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
     // One slot falls due per step; after a skip also those of the skipped steps, in order.
     if (committed + lag + 1 < n) commit_due(n - 1);
     committed = n - lag;
-    sum += line[committed & kLineMask];
-    line[committed & kLineMask] = 0.0f;
+    sum += line[slot(committed)];
+    line[slot(committed)] = 0.0f;
     const map::Voxel& v = block[local];
     if (v.log_odds == map::kUnknownLogOdds) {
       if (unknown_on) sum += w_unknown;
@@ -528,7 +529,7 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
           if (occupied) {
             sum += occ_dyn_factor_[map::n_of(v)] * recip_[map::n_occ(v)];
           } else {
-            line[n & kLineMask] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
+            line[slot(n)] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
           }
         }
       }
