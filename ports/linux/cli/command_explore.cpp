@@ -18,7 +18,7 @@ void declare(FlagSet& flags) {
   flags.add_int("sessions", 24, "number of sessions", 1, 100000);
   flags.add_enum("dynamic-gain", "on", {"on", "off", "gated"},
                  "the dynamic term of the information gain: thesis off/on, or gated (only where "
-                 "the map saw changes, once per block and session, w_beta 300)");
+                 "the map saw changes, once per block and session, w_beta 200)");
   flags.add_enum("objects", "dynamic", {"dynamic", "static"},
                  "dynamic boxes redrawn every session, or always present");
   flags.add_double("sensor-noise", 0.0, "per-point range noise, sigma / voxel size", 0.0, 100.0);
