@@ -371,6 +371,16 @@ TEST(Gain, BestYawMatchesBruteForceOverAllYaws) {
   }
 }
 
+// The best window's gain by brute force over every first bin.
+float reference_best_gain(const HandMap& m, const GainConfig& c, const plan::Vec3f& p,
+                          std::uint32_t window) {
+  float best = 0.0f;
+  for (std::uint32_t s = 0; s < c.yaw_bins; ++s) {
+    best = std::max(best, reference_view_gain(m, c, p, s, window));
+  }
+  return best;
+}
+
 TEST(Gain, GatedBestYawMatchesBruteForce) {
   GainConfig c = only(false, true, false);
   c.range_m = 4.5f;
@@ -381,10 +391,7 @@ TEST(Gain, GatedBestYawMatchesBruteForce) {
   const plan::Vec3f p{0.063f, 0.07f, 0.02f};  // as in BestYawMatchesBruteForceOverAllYaws
   GainResult r;
   ASSERT_EQ(e.gain.evaluate(m, p, &r), Status::kOk);
-  float best = 0.0f;
-  for (std::uint32_t s = 0; s < c.yaw_bins; ++s) {
-    best = std::max(best, reference_view_gain(m, c, p, s, e.gain.window_bins()));
-  }
+  const float best = reference_best_gain(m, c, p, e.gain.window_bins());
   EXPECT_GT(best, 0.0f);
   EXPECT_NEAR(r.gain, best, 1e-3f * best);
 }
@@ -399,10 +406,7 @@ TEST(Gain, OncePerBlockBestYawMatchesBruteForce) {
   const plan::Vec3f p{0.081f, 0.07f, 0.02f};
   GainResult r;
   ASSERT_EQ(e.gain.evaluate(m, p, &r), Status::kOk);
-  float best = 0.0f;
-  for (std::uint32_t s = 0; s < c.yaw_bins; ++s) {
-    best = std::max(best, reference_view_gain(m, c, p, s, e.gain.window_bins()));
-  }
+  const float best = reference_best_gain(m, c, p, e.gain.window_bins());
   EXPECT_GT(best, 0.0f);
   EXPECT_NEAR(r.gain, best, 1e-3f * best);
   c.dynamic_once_per_block = false;  // the rule drops the blocks that straddle 3 m

@@ -19,16 +19,21 @@ MissionConfig light(const std::string& world, int sessions) {
   return c;
 }
 
-TEST(Mission, ShortMissionHasNoCollisionAndAlwaysReturnsHome) {
-  MissionConfig c = light("four-rooms-dynamic", 3);
+// Runs c in its world and checks that it flew every session without collision and came home.
+void run_safely(MissionConfig c, MissionResult* r) {
   sim::WorldParseResult w = sim::load_world(c.world);
   ASSERT_TRUE(w.ok);
-  MissionResult r;
   std::string error;
-  ASSERT_TRUE(run_mission(c, w.world, &r, nullptr, &error)) << error;
-  ASSERT_EQ(r.records.size(), 3u);
-  EXPECT_EQ(r.collisions, 0u);
-  EXPECT_EQ(r.return_home_rate, 1.0);
+  ASSERT_TRUE(run_mission(c, w.world, r, nullptr, &error)) << error;
+  ASSERT_EQ(r->records.size(), static_cast<std::size_t>(c.sessions));
+  EXPECT_EQ(r->collisions, 0u);
+  EXPECT_EQ(r->return_home_rate, 1.0);
+}
+
+TEST(Mission, ShortMissionHasNoCollisionAndAlwaysReturnsHome) {
+  MissionConfig c = light("four-rooms-dynamic", 3);
+  MissionResult r;
+  run_safely(c, &r);
   for (const SessionRecord& s : r.records) {
     EXPECT_TRUE(s.returned_home) << "session " << s.session;
     EXPECT_GT(s.distance_m, 1.0) << "session " << s.session;
@@ -45,14 +50,8 @@ TEST(Mission, GatedGainMissionHasNoCollisionAndAlwaysReturnsHome) {
   EXPECT_TRUE(c.explorer.gain.dynamic_on);
   EXPECT_EQ(c.explorer.gain.dynamic_min_changes, 1u);
   EXPECT_TRUE(c.explorer.gain.dynamic_once_per_block);
-  sim::WorldParseResult w = sim::load_world(c.world);
-  ASSERT_TRUE(w.ok);
   MissionResult r;
-  std::string error;
-  ASSERT_TRUE(run_mission(c, w.world, &r, nullptr, &error)) << error;
-  ASSERT_EQ(r.records.size(), 3u);
-  EXPECT_EQ(r.collisions, 0u);
-  EXPECT_EQ(r.return_home_rate, 1.0);
+  run_safely(c, &r);
 }
 
 TEST(Mission, SameSeedSameMission) {
