@@ -85,19 +85,25 @@ enum class Exact { kMiss, kHit, kUnsure };
 constexpr ccd_real_t kHalf = CCD_REAL(0.5);
 constexpr ccd_real_t kBand = CCD_REAL(1e-4);
 
-// Narrows [*t0, *t1] to where |p0 + t d| <= h; false when that is empty.
-bool clip_centred(ccd_real_t p0, ccd_real_t d, ccd_real_t h, ccd_real_t* t0, ccd_real_t* t1) {
-  if (d == CCD_ZERO) return p0 >= -h && p0 <= h && *t0 <= *t1;
-  ccd_real_t ta = (-h - p0) / d;
-  ccd_real_t tb = (h - p0) / d;
+// Narrows [t0, t1] to the parameters where p0 + t*d lies in [lo, hi]; false when empty.
+template <typename Real>
+bool clip(Real p0, Real d, Real lo, Real hi, Real* t0, Real* t1) {
+  if (d == Real(0)) return p0 >= lo && p0 <= hi && *t0 <= *t1;
+  Real ta = (lo - p0) / d;
+  Real tb = (hi - p0) / d;
   if (ta > tb) {
-    const ccd_real_t t = ta;
+    const Real t = ta;
     ta = tb;
     tb = t;
   }
   if (ta > *t0) *t0 = ta;
   if (tb < *t1) *t1 = tb;
   return *t0 <= *t1;
+}
+
+// Narrows [*t0, *t1] to where |p0 + t d| <= h; false when that is empty.
+bool clip_centred(ccd_real_t p0, ccd_real_t d, ccd_real_t h, ccd_real_t* t0, ccd_real_t* t1) {
+  return clip(p0, d, -h, h, t0, t1);
 }
 
 // Squared distance from (x, y) to the square [-1/2, 1/2]^2.
@@ -169,21 +175,6 @@ Exact box_exact(const SweptBody& s) {
     inner = inner && clip_centred(s.a[k], d, h - kBand, &i0, &i1);
   }
   return inner ? Exact::kHit : Exact::kUnsure;
-}
-
-// Narrows [t0, t1] to the parameters where p0 + t*d lies in [lo, hi]; false when empty.
-bool clip(float p0, float d, float lo, float hi, float* t0, float* t1) {
-  if (d == 0.0f) return p0 >= lo && p0 <= hi && *t0 <= *t1;
-  float ta = (lo - p0) / d;
-  float tb = (hi - p0) / d;
-  if (ta > tb) {
-    const float t = ta;
-    ta = tb;
-    tb = t;
-  }
-  if (ta > *t0) *t0 = ta;
-  if (tb < *t1) *t1 = tb;
-  return *t0 <= *t1;
 }
 
 std::int32_t floor_index(float v, float inv_res) {
