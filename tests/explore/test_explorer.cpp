@@ -6,28 +6,14 @@
 
 #include "core/explore/explorer.hpp"
 #include "tests/explore/scripted_hal.hpp"
+#include "tests/explore/small_explorer_config.hpp"
 #include "tests/explore/test_map.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace revisit::explore {
 namespace {
 
-ExplorerConfig small_config() {
-  ExplorerConfig c;
-  c.nodes_per_replan = 60;
-  c.max_iterations_per_replan = 600;
-  c.planner.capacity = 400;
-  c.planner.bounds = plan::Aabb{{-5, -5, 0.5f}, {5, 5, 1.5f}};
-  c.planner.extension_range_m = 1.5f;
-  c.planner.connection_radius_m = 1.5f;
-  c.planner.sampling_half_extents_m = {4, 4, 0.5f};
-  c.gain.range_m = 2.0f;
-  c.gain.yaw_bins = 36;
-  c.gain.ray_rows = 3;
-  c.gain.bounds = plan::Aabb{{-5, -5, 0}, {5, 5, 2}};
-  c.home_query.max_iterations = 500;
-  return c;
-}
+ExplorerConfig small_config() { return test::small_explorer_config(60, 600, 400, 500); }
 
 struct Fixture {
   explicit Fixture(const ExplorerConfig& c = small_config())

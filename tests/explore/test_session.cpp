@@ -6,28 +6,14 @@
 
 #include "core/explore/session_controller.hpp"
 #include "tests/explore/scripted_hal.hpp"
+#include "tests/explore/small_explorer_config.hpp"
 #include "tests/explore/test_map.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 namespace revisit::explore {
 namespace {
 
-ExplorerConfig explorer_config() {
-  ExplorerConfig c;
-  c.nodes_per_replan = 40;
-  c.max_iterations_per_replan = 400;
-  c.planner.capacity = 300;
-  c.planner.bounds = plan::Aabb{{-5, -5, 0.5f}, {5, 5, 1.5f}};
-  c.planner.extension_range_m = 1.5f;
-  c.planner.connection_radius_m = 1.5f;
-  c.planner.sampling_half_extents_m = {4, 4, 0.5f};
-  c.gain.range_m = 2.0f;
-  c.gain.yaw_bins = 36;
-  c.gain.ray_rows = 3;
-  c.gain.bounds = plan::Aabb{{-5, -5, 0}, {5, 5, 2}};
-  c.home_query.max_iterations = 300;
-  return c;
-}
+ExplorerConfig explorer_config() { return test::small_explorer_config(40, 400, 300, 300); }
 
 // Everything a session needs, with a blind sensor and a teleporting (or stuck) motion. The
 // explorer's gain looks at a hand-built map (all unknown: always something to see).
