@@ -26,14 +26,14 @@ struct DynamicMap::ScanBlock {
 };
 
 // One ray of the dense grid queued for the SIMD kernel: VoxelRay's state at the origin voxel
-// (t of the next crossing, kNever for an axis without steps; t step; steps left) per axis.
+// (t of the next crossing, kNever for an axis without steps; t step; steps left) per axis. Its
+// hit is marked when it is queued.
 struct DynamicMap::LocalRay {
   double t[3];
   double dt[3];
   std::int64_t left[3];
-  std::int64_t step[3];  // +1, -1, or 0 without steps
-  std::int64_t total;    // steps left in all
-  std::int64_t hit;      // 1 if the end voxel gets a hit
+  std::int64_t stride[3];  // change of the miss bitmap's bit index per step: +-1, +-G, +-G^2, 0
+  std::int64_t total;      // steps left in all
 };
 
 namespace {
@@ -45,19 +45,18 @@ struct DynamicMap::LocalLanes {
   double t[3][kLaneCount];
   double dt[3][kLaneCount];
   std::int64_t left[3][kLaneCount];
-  std::int64_t step[3][kLaneCount];
-  std::int64_t pos[3][kLaneCount];
+  std::int64_t stride[3][kLaneCount];
+  std::int64_t bit[kLaneCount];   // the current voxel's bit index in the miss bitmap
   std::int64_t rem[kLaneCount];   // steps left
-  std::int64_t hit[kLaneCount];   // the ray's end voxel gets a hit
   std::int64_t busy[kLaneCount];  // a ray is in the lane
 };
 
 namespace {
 
 constexpr std::uint32_t kLocalBatch = 64;
-constexpr std::size_t kLocalRayBytes = 14 * 8;  // sizeof(DynamicMap::LocalRay)
+constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr int kLanes = kLaneCount;
-constexpr std::size_t kLocalLanesBytes = 18 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
+constexpr std::size_t kLocalLanesBytes = 15 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
 constexpr std::uint32_t kNone = BlockIndex::kNone;
 constexpr std::uint32_t kMaxSession = 0xFFFFu;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
@@ -116,7 +115,7 @@ Layout layout_of(const MapConfig& c) {
   l.fixed_bytes = BlockIndex::bytes_for(l.hash_size) +
                   (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
                   std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) +
-                  local_blocks * kLocalBytesPerBlock +
+                  local_blocks * kLocalBytesPerBlock + std::uint64_t{l.local_dim} * 64 +
                   (local_blocks != 0 ? kLocalBatch * kLocalRayBytes + kLocalLanesBytes : 0);
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
@@ -195,13 +194,15 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
                                    : nullptr;
   local_list_ = local_blocks != 0 ? arena.take_array<std::uint32_t>(local_blocks) : nullptr;
   local_dirty_ = local_blocks != 0 ? arena.take_array<std::uint8_t>(local_blocks) : nullptr;
+  local_row_ =
+      local_blocks != 0 ? arena.take_array<std::uint64_t>(std::size_t{l.local_dim} * 8) : nullptr;
   local_rays_ = local_blocks != 0 ? arena.take_array<LocalRay>(kLocalBatch) : nullptr;
   local_lanes_ = local_blocks != 0
                      ? static_cast<LocalLanes*>(arena.take(sizeof(LocalLanes), kAlign))
                      : nullptr;
   if ((local_blocks != 0 &&
        (local_masks_ == nullptr || local_list_ == nullptr || local_dirty_ == nullptr ||
-        local_rays_ == nullptr || local_lanes_ == nullptr)) ||
+        local_row_ == nullptr || local_rays_ == nullptr || local_lanes_ == nullptr)) ||
       voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
       slot_in_session_ == nullptr || session_blocks_ == nullptr || scan_blocks_ == nullptr ||
       (l.cache_size != 0 && (cache_keys_ == nullptr || cache_slots_ == nullptr)) ||
@@ -220,6 +221,8 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   local_half_blocks_ = static_cast<std::int32_t>(l.local_dim / 2);
   local_reach_ = static_cast<double>(l.local_half_voxels);
   for (std::size_t i = 0; i < local_blocks * 16; ++i) local_masks_[i] = 0;
+  local_hit_words_ = local_blocks * 8;
+  local_edge_ = 8 * static_cast<std::int64_t>(l.local_dim);
   for (std::size_t i = 0; i < local_blocks; ++i) local_dirty_[i] = 0;
   local_used_ = 0;
   local_active_ = false;
@@ -637,7 +640,7 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
     dirty[gi] = 1;
     list[used++] = gi;
   }
-  std::uint64_t* base = masks + std::size_t{gi} * 16;
+  std::uint64_t* base = masks + std::size_t{gi} * 8;
   std::uint64_t* w = base + local_lz_;
   std::uint64_t m = local_m0_;
   std::uint64_t acc = 0;
@@ -647,7 +650,7 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
     acc = 0;
     const std::ptrdiff_t wi = w - base;
     gi = static_cast<std::uint32_t>(static_cast<std::int32_t>(gi) + step);
-    base = masks + std::size_t{gi} * 16;
+    base = masks + std::size_t{gi} * 8;
     w = base + wi;
     if (dirty[gi] == 0) {
       dirty[gi] = 1;
@@ -707,19 +710,17 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
     }
   }
   *w |= acc;
-  if (hit_end) w[8] |= m;  // the hit mask follows the miss mask
+  if (hit_end) w[local_hit_words_] |= m;
   local_used_ = used;
 }
 
-// Marks grid voxel (x, y, z) (coordinates from the grid's first voxel) in the miss mask
-// (hit_words = 0) or the hit mask (8) of its block.
-inline void DynamicMap::mark_local(std::int64_t x, std::int64_t y, std::int64_t z,
-                                   std::uint32_t hit_words) {
+// Marks grid voxel (x, y, z) (coordinates from the grid's first voxel) in its block's hit mask.
+inline void DynamicMap::mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z) {
   const std::uint64_t dim = local_dim_;
   const std::uint64_t block =
       static_cast<std::uint64_t>(x >> 3) +
       dim * (static_cast<std::uint64_t>(y >> 3) + dim * static_cast<std::uint64_t>(z >> 3));
-  local_masks_[block * 16 + hit_words + static_cast<std::uint64_t>(z & 7)] |=
+  local_masks_[local_hit_words_ + block * 8 + static_cast<std::uint64_t>(z & 7)] |=
       std::uint64_t{1} << ((x & 7) | ((y & 7) << 3));
 }
 
@@ -728,39 +729,45 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
   static_assert(sizeof(LocalRay) == kLocalRayBytes, "queued rays are part of the layout");
   LocalRay& r = local_rays_[local_queued_];
   r.total = 0;
+  const std::int64_t g = local_edge_;
+  const std::int64_t unit[3] = {1, g, g * g};
   for (int i = 0; i < 3; ++i) {
     // VoxelRay::init's expressions (local_up_/local_down_ are its numerators at the origin).
     const double d = b[i] - a[i];
     if (kb[i] > ka[i]) {
       r.left[i] = kb[i] - ka[i];
-      r.step[i] = 1;
+      r.stride[i] = unit[i];
       r.dt[i] = 1.0 / d;
       r.t[i] = local_up_[i] / d;
     } else if (kb[i] < ka[i]) {
       r.left[i] = ka[i] - kb[i];
-      r.step[i] = -1;
+      r.stride[i] = -unit[i];
       r.dt[i] = -1.0 / d;
       r.t[i] = local_down_[i] / -d;
     } else {
       r.left[i] = 0;
-      r.step[i] = 0;
+      r.stride[i] = 0;
       r.dt[i] = 0.0;
       r.t[i] = VoxelRay::kNever;
     }
     r.total += r.left[i];
   }
-  r.hit = hit_end ? 1 : 0;
+  if (hit_end) {
+    mark_local_hit(kb[0] - 8 * static_cast<std::int64_t>(local_lo_[0]),
+                   kb[1] - 8 * static_cast<std::int64_t>(local_lo_[1]),
+                   kb[2] - 8 * static_cast<std::int64_t>(local_lo_[2]));
+  }
   if (++local_queued_ == kLocalBatch) trace_local_batch(false);
 }
 
-// VoxelRay's stepping from a queued ray's state at voxel (x, y, z) to its end, one voxel at a
-// time (the rays the SIMD kernel has no lane for, or every ray without it).
-void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y, std::int64_t z) {
-  std::int64_t k[3] = {x, y, z};
+// VoxelRay's stepping from a queued ray's state at the voxel of miss-bitmap bit `bit` to its
+// end, one voxel at a time (the rays the SIMD kernel has no lane for, or every ray without it).
+void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t bit) {
+  std::uint64_t* const lin = local_masks_;
   for (std::int64_t n = r.total; n > 0; --n) {
-    mark_local(k[0], k[1], k[2], 0);
+    lin[static_cast<std::uint64_t>(bit) >> 6] |= std::uint64_t{1} << (bit & 63);
     const int axis = r.t[0] < r.t[1] ? (r.t[0] < r.t[2] ? 0 : 2) : (r.t[1] < r.t[2] ? 1 : 2);
-    k[axis] += r.step[axis];
+    bit += r.stride[axis];
     if (--r.left[axis] == 0) {
       r.t[axis] = VoxelRay::kNever;
     } else {
@@ -768,7 +775,13 @@ void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y,
     }
   }
   r.total = 0;
-  if (r.hit != 0) mark_local(k[0], k[1], k[2], 8);
+}
+
+std::int64_t DynamicMap::local_origin_bit() const {
+  const std::int64_t g = local_edge_;
+  return static_cast<std::int64_t>(local_origin_voxel_[0]) +
+         g * (static_cast<std::int64_t>(local_origin_voxel_[1]) +
+              g * static_cast<std::int64_t>(local_origin_voxel_[2]));
 }
 
 #if defined(REVISIT_MAP_AVX2)
@@ -783,41 +796,29 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
-  const std::int64_t ox = static_cast<std::int64_t>(local_origin_voxel_[0]);
-  const std::int64_t oy = static_cast<std::int64_t>(local_origin_voxel_[1]);
-  const std::int64_t oz = static_cast<std::int64_t>(local_origin_voxel_[2]);
+  const std::int64_t origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
   const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256i one = _mm256_set1_epi64x(1);
-  const __m256i seven = _mm256_set1_epi64x(7);
-  const __m256i dimv = _mm256_set1_epi64x(static_cast<std::int64_t>(local_dim_));
-  std::uint64_t* const masks = local_masks_;
+  const __m256i low6 = _mm256_set1_epi64x(63);
+  std::uint64_t* const lin = local_masks_;
   for (;;) {
     int busy = 0;
     for (int l = 0; l < kLanes; ++l) {
-      if (L.busy[l] != 0 && L.rem[l] == 0) {  // done: its end voxel gets the hit
-        if (L.hit[l] != 0) mark_local(L.pos[0][l], L.pos[1][l], L.pos[2][l], 8);
-        L.busy[l] = 0;
-      }
+      if (L.busy[l] != 0 && L.rem[l] == 0) L.busy[l] = 0;
       while (L.busy[l] == 0 && next < n) {
         const LocalRay& r = local_rays_[next++];
+        if (r.total == 0) continue;  // no step: only its hit, marked already
         for (int i = 0; i < 3; ++i) {
           L.t[i][l] = r.t[i];
           L.dt[i][l] = r.dt[i];
           L.left[i][l] = r.left[i];
-          L.step[i][l] = r.step[i];
+          L.stride[i][l] = r.stride[i];
         }
-        L.pos[0][l] = ox;
-        L.pos[1][l] = oy;
-        L.pos[2][l] = oz;
+        L.bit[l] = origin_bit;
         L.rem[l] = r.total;
-        L.hit[l] = r.hit;
         L.busy[l] = 1;
-        if (r.total == 0) {  // no step: only the hit
-          if (r.hit != 0) mark_local(ox, oy, oz, 8);
-          L.busy[l] = 0;
-        }
       }
       busy += L.busy[l] != 0 ? 1 : 0;
     }
@@ -834,28 +835,19 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
     __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[0]));
     __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[1]));
     __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[2]));
-    const __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.step[0]));
-    const __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.step[1]));
-    const __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.step[2]));
-    __m256i px = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pos[0]));
-    __m256i py = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pos[1]));
-    __m256i pz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.pos[2]));
+    const __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[0]));
+    const __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[1]));
+    const __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[2]));
+    __m256i bit = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.bit));
     for (std::int64_t s = 0; s < steps; ++s) {
-      // Mark the current voxels: word (block * 16 + z % 8), bit (x % 8 + 8 (y % 8)).
-      const __m256i block = _mm256_add_epi64(
-          _mm256_mul_epu32(_mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64(pz, 3), dimv),
-                                            _mm256_srli_epi64(py, 3)),
-                           dimv),
-          _mm256_srli_epi64(px, 3));
+      // Mark the current voxels: word bit / 64, bit bit % 64 of the linear miss bitmap.
       alignas(32) std::int64_t word[kLanes];
-      alignas(32) std::int64_t bit[kLanes];
-      _mm256_store_si256(reinterpret_cast<__m256i*>(word),
-                         _mm256_or_si256(_mm256_slli_epi64(block, 4), _mm256_and_si256(pz, seven)));
-      _mm256_store_si256(reinterpret_cast<__m256i*>(bit),
-                         _mm256_or_si256(_mm256_and_si256(px, seven),
-                                         _mm256_slli_epi64(_mm256_and_si256(py, seven), 3)));
+      alignas(32) std::uint64_t mask[kLanes];
+      _mm256_store_si256(reinterpret_cast<__m256i*>(word), _mm256_srli_epi64(bit, 6));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(mask),
+                         _mm256_sllv_epi64(one, _mm256_and_si256(bit, low6)));
       for (int l = 0; l < kLanes; ++l) {
-        masks[word[l]] |= std::uint64_t{1} << bit[l];
+        lin[word[l]] |= mask[l];
       }
       const __m256d c1 = _mm256_cmp_pd(tx, ty, _CMP_LT_OQ);
       const __m256d c2 = _mm256_cmp_pd(tx, tz, _CMP_LT_OQ);
@@ -867,9 +859,10 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
       const __m256i ix = _mm256_castpd_si256(mx);
       const __m256i iy = _mm256_castpd_si256(my);
       const __m256i iz = _mm256_castpd_si256(mz);
-      px = _mm256_add_epi64(px, _mm256_and_si256(ix, sx));
-      py = _mm256_add_epi64(py, _mm256_and_si256(iy, sy));
-      pz = _mm256_add_epi64(pz, _mm256_and_si256(iz, sz));
+      // One axis is chosen per lane, so the three masked strides add up to that axis's stride.
+      bit = _mm256_add_epi64(
+          bit, _mm256_or_si256(_mm256_or_si256(_mm256_and_si256(ix, sx), _mm256_and_si256(iy, sy)),
+                               _mm256_and_si256(iz, sz)));
       // The axis's last step (left == 1) adds kNever: t + 1e300 rounds to exactly 1e300.
       const __m256d ddx =
           _mm256_blendv_pd(dx, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(lx, one)));
@@ -890,9 +883,7 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
     _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[0]), lx);
     _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[1]), ly);
     _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[2]), lz);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pos[0]), px);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pos[1]), py);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.pos[2]), pz);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(L.bit), bit);
   }
   if (!finish) return;
   // The scan's last rays: finish them one by one.
@@ -903,11 +894,10 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
       r.t[i] = L.t[i][l];
       r.dt[i] = L.dt[i][l];
       r.left[i] = L.left[i][l];
-      r.step[i] = L.step[i][l];
+      r.stride[i] = L.stride[i][l];
     }
     r.total = L.rem[l];
-    r.hit = L.hit[l];
-    trace_local_resume(r, L.pos[0][l], L.pos[1][l], L.pos[2][l]);
+    trace_local_resume(r, L.bit[l]);
     L.busy[l] = 0;
     L.rem[l] = 0;
   }
@@ -917,10 +907,7 @@ void DynamicMap::trace_local_batch(bool /*finish*/) {
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    trace_local_resume(local_rays_[i], local_origin_voxel_[0], local_origin_voxel_[1],
-                       local_origin_voxel_[2]);
-  }
+  for (std::uint32_t i = 0; i < n; ++i) trace_local_resume(local_rays_[i], local_origin_bit());
 }
 #endif
 
@@ -929,8 +916,9 @@ void DynamicMap::trace_local_batch(bool /*finish*/) {
 // entry, so that flush_scan() still applies each voxel once.
 void DynamicMap::flush_local() {
   const std::uint32_t dim = local_dim_;
-  auto flush_block = [&](std::uint32_t gi) {
-    std::uint64_t* mk = local_masks_ + std::size_t{gi} * 16;
+  std::uint64_t* const hits = local_masks_ + local_hit_words_;
+  auto flush_block = [&](std::uint32_t gi, const std::uint64_t* miss) {
+    const std::uint64_t* hit = hits + std::size_t{gi} * 8;
     const std::int32_t gx = static_cast<std::int32_t>(gi % dim);
     const std::int32_t gy = static_cast<std::int32_t>((gi / dim) % dim);
     const std::int32_t gz = static_cast<std::int32_t>(gi / (dim * dim));
@@ -939,34 +927,68 @@ void DynamicMap::flush_local() {
     if (slot == kNone) {
       std::uint64_t lost = 0;
       for (int w = 0; w < 8; ++w) {
-        lost += static_cast<std::uint64_t>(__builtin_popcountll(mk[w] | mk[w + 8]));
+        lost += static_cast<std::uint64_t>(__builtin_popcountll(miss[w] | hit[w]));
       }
       counters_.dropped_updates += lost;
       scan_dropped_ = true;
     } else if (slot_scan_entry_[slot] != kNone) {
       ScanBlock& sb = scan_blocks_[slot_scan_entry_[slot]];
       for (int w = 0; w < 8; ++w) {
-        sb.miss[w] |= mk[w];
-        sb.hit[w] |= mk[w + 8];
+        sb.miss[w] |= miss[w];
+        sb.hit[w] |= hit[w];
       }
     } else {
-      apply_masks(slot, mk, mk + 8);
+      apply_masks(slot, miss, hit);
     }
-    for (int w = 0; w < 16; ++w) mk[w] = 0;
     local_dirty_[gi] = 0;
   };
   if (local_scan_all_) {
-    // The SIMD kernel lists nothing: every block with a mark is applied, in grid order.
-    const std::uint32_t blocks = dim * dim * dim;
-    for (std::uint32_t gi = 0; gi < blocks; ++gi) {
-      const std::uint64_t* mk = local_masks_ + std::size_t{gi} * 16;
-      std::uint64_t any = 0;
-      for (int w = 0; w < 16; ++w) any |= mk[w];
-      if (any != 0 || local_dirty_[gi] != 0) flush_block(gi);
+    // The SIMD kernel marked misses in the linear bitmap: gather each block's 8 x 8 rows of 8
+    // bits (bytes, as the grid's edge is a multiple of 8 voxels), a row of blocks at a time,
+    // skipping bitmap rows with no mark. Every block with a mark is applied, in grid order.
+    std::uint64_t* const lin = local_masks_;
+    std::uint64_t* const row = local_row_;  // dim blocks x 8 words
+    const std::uint64_t g = static_cast<std::uint64_t>(local_edge_);
+    for (std::uint32_t bz = 0; bz < dim; ++bz) {
+      for (std::uint32_t by = 0; by < dim; ++by) {
+        for (std::uint32_t w = 0; w < 8 * dim; ++w) row[w] = 0;
+        for (std::uint64_t z = 0; z < 8; ++z) {
+          for (std::uint64_t y = 0; y < 8; ++y) {
+            const std::uint64_t first = g * ((8 * by + y) + g * (8 * bz + z));
+            std::uint64_t any = 0;
+            for (std::uint64_t w = first >> 6; w <= (first + g - 1) >> 6; ++w) any |= lin[w];
+            if (any == 0) continue;
+            for (std::uint64_t bx = 0; bx < dim; ++bx) {
+              const std::uint64_t b = first + 8 * bx;
+              std::uint64_t& word = lin[b >> 6];
+              const std::uint64_t byte = (word >> (b & 63)) & 0xFFu;
+              if (byte == 0) continue;
+              word &= ~(std::uint64_t{0xFFu} << (b & 63));
+              row[8 * bx + z] |= byte << (8 * y);
+            }
+          }
+        }
+        for (std::uint32_t bx = 0; bx < dim; ++bx) {
+          const std::uint32_t gi = bx + dim * (by + dim * bz);
+          const std::uint64_t* miss = row + 8 * bx;
+          std::uint64_t* hit = hits + std::size_t{gi} * 8;
+          std::uint64_t marks = 0;
+          for (int w = 0; w < 8; ++w) marks |= miss[w] | hit[w];
+          if (marks == 0 && local_dirty_[gi] == 0) continue;
+          flush_block(gi, miss);
+          for (int w = 0; w < 8; ++w) hit[w] = 0;
+        }
+      }
     }
     local_scan_all_ = false;
   } else {
-    for (std::uint32_t i = 0; i < local_used_; ++i) flush_block(local_list_[i]);
+    for (std::uint32_t i = 0; i < local_used_; ++i) {
+      const std::uint32_t gi = local_list_[i];
+      std::uint64_t* miss = local_masks_ + std::size_t{gi} * 8;
+      flush_block(gi, miss);
+      for (int w = 0; w < 8; ++w) miss[w] = 0;
+      for (std::size_t w = 0; w < 8; ++w) hits[std::size_t{gi} * 8 + w] = 0;
+    }
   }
   local_used_ = 0;
 }

@@ -235,8 +235,9 @@ class DynamicMap final : public OccupancyQuery {
                    const std::int32_t kb[3], bool hit_end);
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
-  void trace_local_resume(LocalRay& r, std::int64_t x, std::int64_t y, std::int64_t z);
-  void mark_local(std::int64_t x, std::int64_t y, std::int64_t z, std::uint32_t hit_words);
+  void trace_local_resume(LocalRay& r, std::int64_t bit);
+  std::int64_t local_origin_bit() const;
+  void mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z);
   void flush_local();
   void flush_scan();
   void apply_block(const ScanBlock& sb);
@@ -266,10 +267,17 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t* session_blocks_ = nullptr;  // capacity = block_capacity (each block once)
   std::uint32_t session_used_ = 0;
 
-  // Dense per-scan grid (MapConfig::local_range_m): local_dim_^3 blocks of 16 words (miss[8],
-  // hit[8]), block (x, y, z) of the cube at index x + dim * (y + dim * z); the cube's first block
-  // is local_lo_ (block coordinates) during a scan. Touched blocks are flagged and listed.
+  // Dense per-scan grid (MapConfig::local_range_m): local_dim_^3 blocks, block (x, y, z) of the
+  // cube at index x + dim * (y + dim * z); the cube's first block is local_lo_ (block
+  // coordinates) during a scan. local_masks_ holds 8 * dim^3 words of misses, then as many of
+  // hits (8 per block, word z % 8, bit x % 8 + 8 (y % 8)). The misses are 8 words per block in
+  // that layout for the scalar loop (which flags and lists touched blocks), or one linear bitmap
+  // for the SIMD kernel: grid voxel (x, y, z) at bit x + G (y + G z), G = 8 * dim, so that a step
+  // along an axis is one add.
   std::uint64_t* local_masks_ = nullptr;
+  std::size_t local_hit_words_ = 0;     // 8 * dim^3: where the hits start
+  std::int64_t local_edge_ = 0;         // G
+  std::uint64_t* local_row_ = nullptr;  // flush scratch: one row of blocks' miss words
   std::uint32_t* local_list_ = nullptr;
   std::uint8_t* local_dirty_ = nullptr;
   std::uint32_t local_dim_ = 0;         // blocks per edge, 0 = no grid

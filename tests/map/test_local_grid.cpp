@@ -259,9 +259,10 @@ TEST(LocalGrid, BadRangesAreRejected) {
 TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap plain(grid_config(0.0f));
   test::OwnedMap dense(grid_config(2.0f));
-  // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, and
-  // the SIMD kernel's queue of 64 rays of 112 bytes and its 4 lanes (576 bytes).
-  const std::size_t grid = 343u * 133u + 64u * 112u + 576u;
+  // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, the
+  // flush's row of 7 blocks' miss words (448 bytes), and the SIMD kernel's queue of 64 rays of
+  // 104 bytes and its 4 lanes (480 bytes).
+  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 480u;
   EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
