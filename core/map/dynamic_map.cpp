@@ -81,7 +81,7 @@ struct Layout {
   std::int32_t local_half_voxels = 0;
 };
 
-constexpr std::uint64_t kMaxLocalBlocks = 1u << 24;
+constexpr std::uint64_t kMaxLocalBlocks = 1u << 24;  // so at most 256 blocks per edge
 // Per block of the dense grid: miss and hit masks, list entry, dirty flag.
 constexpr std::size_t kLocalBytesPerBlock = 16 * sizeof(std::uint64_t) + sizeof(std::uint32_t) + 1;
 
@@ -722,6 +722,7 @@ inline void DynamicMap::mark_local_hit(std::int64_t x, std::int64_t y, std::int6
       dim * (static_cast<std::uint64_t>(y >> 3) + dim * static_cast<std::uint64_t>(z >> 3));
   local_masks_[local_hit_words_ + block * 8 + static_cast<std::uint64_t>(z & 7)] |=
       std::uint64_t{1} << ((x & 7) | ((y & 7) << 3));
+  local_dirty_[block] = 1;
 }
 
 void DynamicMap::queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
@@ -944,40 +945,67 @@ void DynamicMap::flush_local() {
   };
   if (local_scan_all_) {
     // The SIMD kernel marked misses in the linear bitmap: gather each block's 8 x 8 rows of 8
-    // bits (bytes, as the grid's edge is a multiple of 8 voxels), a row of blocks at a time,
-    // skipping bitmap rows with no mark. Every block with a mark is applied, in grid order.
+    // bits (bytes, as the grid's edge is a multiple of 8 voxels) a row of blocks at a time. The
+    // 8 bitmap rows y = 8 by .. 8 by + 7 of one z are contiguous, so the bitmap is read once,
+    // word by word, and only non-zero words are taken apart. Every block with a miss or a hit
+    // (flagged dirty when marked) is applied, in grid order.
     std::uint64_t* const lin = local_masks_;
     std::uint64_t* const row = local_row_;  // dim blocks x 8 words
     const std::uint64_t g = static_cast<std::uint64_t>(local_edge_);
+    // k / dim for k < 8 dim as (k * div) >> 32: exact, as k * (rounding of div) < 2^32 / dim.
+    const std::uint64_t div = ((std::uint64_t{1} << 32) + dim - 1) / dim;
+    // Blocks of the row with a gathered miss (dim <= 256: kMaxLocalBlocks).
+    std::uint64_t touched[4] = {0, 0, 0, 0};
+    auto row_touched = [&](std::uint64_t bx) {
+      return ((touched[bx >> 6] >> (bx & 63)) & 1u) != 0;
+    };
     for (std::uint32_t bz = 0; bz < dim; ++bz) {
       for (std::uint32_t by = 0; by < dim; ++by) {
-        for (std::uint32_t w = 0; w < 8 * dim; ++w) row[w] = 0;
+        bool any_miss = false;
         for (std::uint64_t z = 0; z < 8; ++z) {
-          for (std::uint64_t y = 0; y < 8; ++y) {
-            const std::uint64_t first = g * ((8 * by + y) + g * (8 * bz + z));
-            std::uint64_t any = 0;
-            for (std::uint64_t w = first >> 6; w <= (first + g - 1) >> 6; ++w) any |= lin[w];
-            if (any == 0) continue;
-            for (std::uint64_t bx = 0; bx < dim; ++bx) {
-              const std::uint64_t b = first + 8 * bx;
-              std::uint64_t& word = lin[b >> 6];
-              const std::uint64_t byte = (word >> (b & 63)) & 0xFFu;
-              if (byte == 0) continue;
-              word &= ~(std::uint64_t{0xFFu} << (b & 63));
+          const std::uint64_t first = g * (8 * by + g * (8 * bz + z));
+          const std::uint64_t end = first + 8 * g;
+          for (std::uint64_t wi = first >> 6; wi <= (end - 1) >> 6; ++wi) {
+            const std::uint64_t w = lin[wi];
+            if (w == 0) continue;
+            // These rows' bits of the word (the rows need not start or end on a word).
+            const std::uint64_t lo = first > 64 * wi ? first - 64 * wi : 0;
+            const std::uint64_t hi = end < 64 * wi + 64 ? end - 64 * wi : 64;
+            const std::uint64_t keep =
+                (hi == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << hi) - 1) &
+                ~((std::uint64_t{1} << lo) - 1);
+            std::uint64_t v = w & keep;
+            if (v == 0) continue;
+            lin[wi] = w & ~keep;
+            any_miss = true;
+            while (v != 0) {
+              const std::uint64_t b = static_cast<std::uint64_t>(__builtin_ctzll(v)) & ~7u;
+              const std::uint64_t byte = (v >> b) & 0xFFu;
+              v &= ~(std::uint64_t{0xFFu} << b);
+              const std::uint64_t k = (64 * wi + b - first) >> 3;  // byte of the 8 rows
+              const std::uint64_t y = (k * div) >> 32;
+              const std::uint64_t bx = k - y * dim;
+              if (!row_touched(bx)) {
+                for (std::uint64_t n = 0; n < 8; ++n) row[8 * bx + n] = 0;
+                touched[bx >> 6] |= std::uint64_t{1} << (bx & 63);
+              }
               row[8 * bx + z] |= byte << (8 * y);
             }
           }
         }
         for (std::uint32_t bx = 0; bx < dim; ++bx) {
           const std::uint32_t gi = bx + dim * (by + dim * bz);
-          const std::uint64_t* miss = row + 8 * bx;
-          std::uint64_t* hit = hits + std::size_t{gi} * 8;
-          std::uint64_t marks = 0;
-          for (int w = 0; w < 8; ++w) marks |= miss[w] | hit[w];
-          if (marks == 0 && local_dirty_[gi] == 0) continue;
+          const bool missed = any_miss && row_touched(bx);
+          if (!missed && local_dirty_[gi] == 0) continue;
+          std::uint64_t* miss = row + 8 * bx;
+          if (!missed) {
+            for (int w = 0; w < 8; ++w) miss[w] = 0;
+          }
           flush_block(gi, miss);
+          std::uint64_t* hit = hits + std::size_t{gi} * 8;
           for (int w = 0; w < 8; ++w) hit[w] = 0;
         }
+        for (std::uint64_t& t : touched) t = 0;
       }
     }
     local_scan_all_ = false;
