@@ -961,7 +961,6 @@ void DynamicMap::flush_local() {
     };
     for (std::uint32_t bz = 0; bz < dim; ++bz) {
       for (std::uint32_t by = 0; by < dim; ++by) {
-        bool any_miss = false;
         for (std::uint64_t z = 0; z < 8; ++z) {
           const std::uint64_t first = g * (8 * by + g * (8 * bz + z));
           const std::uint64_t end = first + 8 * g;
@@ -977,7 +976,6 @@ void DynamicMap::flush_local() {
             std::uint64_t v = w & keep;
             if (v == 0) continue;
             lin[wi] = w & ~keep;
-            any_miss = true;
             while (v != 0) {
               const std::uint64_t b = static_cast<std::uint64_t>(__builtin_ctzll(v)) & ~7u;
               const std::uint64_t byte = (v >> b) & 0xFFu;
@@ -995,7 +993,7 @@ void DynamicMap::flush_local() {
         }
         for (std::uint32_t bx = 0; bx < dim; ++bx) {
           const std::uint32_t gi = bx + dim * (by + dim * bz);
-          const bool missed = any_miss && row_touched(bx);
+          const bool missed = row_touched(bx);
           if (!missed && local_dirty_[gi] == 0) continue;
           std::uint64_t* miss = row + 8 * bx;
           if (!missed) {
