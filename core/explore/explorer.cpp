@@ -108,7 +108,7 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
 
   // Gains of every node on the current map (the kept branch too: the map changed under it).
   const plan::NodeTree& tree = planner_.tree();
-  gain_.hold_blocks(true);  // the map does not change during the loop
+  gain_.hold_map(*map_);  // the map does not change during the loop
   // Nodes in Z-order of their 1 m cells: consecutive views then read mostly the same map
   // blocks, which stay in cache (slot order is random in space). Gains do not depend on order.
   const std::uint32_t count = sort_nodes_by_cell(tree);
@@ -127,7 +127,7 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
     planner_.set_gain(i, g);
     planner_.set_yaw(i, yaw);
   }
-  gain_.hold_blocks(false);
+  gain_.release_map();
   stats_.gains_evaluated += out->gains_evaluated;
   score_tree(out);
   out->nodes = tree.size();

@@ -25,6 +25,9 @@ RayTime to_ray_time(float t) {
   return static_cast<RayTime>(static_cast<double>(c) * kRayTimeOne);
 }
 
+// All ones if the 64-bit difference d is negative as a signed value, else zero.
+RayTime sign_mask(RayTime d) { return RayTime{0} - (d >> 63); }
+
 float wrap_pi(float a) {
   while (a > kPi) a -= kTwoPi;
   while (a <= -kPi) a += kTwoPi;
@@ -137,7 +140,8 @@ std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolu
   const std::size_t slack = 8 * 16;
   return slack + sizeof(float) * 3 * l.rays + sizeof(std::uint16_t) * l.rays +
          sizeof(float) * config.yaw_bins + sizeof(float) * (config.yaw_bins + l.window + 1) +
-         2 * l.near_bytes + sizeof(float) * kSigmaEntries;
+         2 * l.near_bytes + sizeof(float) * kSigmaEntries +
+         sizeof(VoxelTerms) * std::size_t{config.term_grid_voxels};
 }
 
 Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryArena& arena) {
@@ -149,6 +153,11 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   float* prefix = arena.take_array<float>(config.yaw_bins + l.window + 1u);
   std::uint8_t* near_bits = arena.take_array<std::uint8_t>(2 * l.near_bytes);
   float* sigma = arena.take_array<float>(kSigmaEntries);
+  VoxelTerms* grid = nullptr;
+  if (config.term_grid_voxels > 0) {
+    grid = arena.take_array<VoxelTerms>(config.term_grid_voxels);
+    if (grid == nullptr) return Status::kCapacity;
+  }
   if (dirs == nullptr || ray_bin == nullptr || bins == nullptr || prefix == nullptr ||
       near_bits == nullptr || sigma == nullptr) {
     return Status::kCapacity;
@@ -174,7 +183,10 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   }
   for (std::uint32_t n = 0; n < 130; ++n) recip_[n] = 1.0f / static_cast<float>(n + 2u);
   static_assert(sizeof(revisit_term_) == sizeof(float) * kSigmaEntries, "one per sigma entry");
-  for (std::uint32_t d = 0; d < kSigmaEntries; ++d) revisit_term_[d] = config.w_revisit * sigma[d];
+  for (std::uint32_t d = 0; d < kSigmaEntries; ++d) {
+    revisit_term_[d] = config.revisit_on ? config.w_revisit * sigma[d] : 0.0f;
+  }
+  unknown_term_ = config.unknown_on ? config.w_unknown : 0.0f;
   for (std::uint32_t n = 0; n <= map::kCounterMax; ++n) {
     free_dyn_factor_[n] = config.w_dynamic * phi_ * static_cast<float>(n + 1u);
     occ_dyn_factor_[n] = config.w_dynamic * static_cast<float>(n + 1u);
@@ -186,6 +198,9 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   near_bits_ = near_bits;
   sigma_table_ = sigma;
   dirs_ = dirs;
+  grid_ = grid;
+  grid_capacity_ = config.term_grid_voxels;
+  grid_ready_ = false;
   stats_ = GainStats{};
   return Status::kOk;
 }
@@ -197,9 +212,78 @@ void GainEvaluator::forget_blocks() {
   }
 }
 
-void GainEvaluator::hold_blocks(bool hold) {
+void GainEvaluator::hold_map(const VoxelSource& map) {
   forget_blocks();
-  hold_blocks_ = hold;
+  hold_blocks_ = true;
+  build_term_grid(map);
+}
+
+void GainEvaluator::release_map() {
+  forget_blocks();
+  hold_blocks_ = false;
+  grid_ready_ = false;
+}
+
+void GainEvaluator::build_term_grid(const VoxelSource& map) {
+  grid_ready_ = false;
+  if (grid_ == nullptr || map.resolution_m() != res_m_) return;
+  const float lo_m[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
+  const float hi_m[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
+  std::uint64_t voxels = 1;
+  for (int a = 0; a < 3; ++a) {
+    const double lo = std::floor(static_cast<double>(lo_m[a]) / static_cast<double>(res_m_)) - 1.0;
+    const double hi = std::floor(static_cast<double>(hi_m[a]) / static_cast<double>(res_m_)) + 1.0;
+    if (!(hi - lo + 1.0 <= static_cast<double>(grid_capacity_)) ||
+        !(lo >= -static_cast<double>(map::kMaxVoxelCoord))) {
+      return;
+    }
+    grid_lo_[a] = static_cast<std::int32_t>(lo);
+    grid_dim_[a] = static_cast<std::int32_t>(hi - lo + 1.0);
+    voxels *= static_cast<std::uint64_t>(grid_dim_[a]);
+  }
+  if (voxels > grid_capacity_) return;
+  grid_stride_[0] = 1;
+  grid_stride_[1] = grid_dim_[0];
+  grid_stride_[2] = grid_dim_[0] * grid_dim_[1];
+  open_session_ = map.open_session();
+  current_session_ = map.current_session();
+  open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
+  // Block by block: one look-up per block, then its voxels that lie in the grid.
+  const std::int32_t* lo = grid_lo_;
+  const std::int32_t hi[3] = {lo[0] + grid_dim_[0] - 1, lo[1] + grid_dim_[1] - 1,
+                              lo[2] + grid_dim_[2] - 1};
+  for (std::int32_t bz = lo[2] >> 3; bz <= hi[2] >> 3; ++bz) {
+    for (std::int32_t by = lo[1] >> 3; by <= hi[1] >> 3; ++by) {
+      for (std::int32_t bx = lo[0] >> 3; bx <= hi[0] >> 3; ++bx) {
+        bool checked = false;
+        const map::Voxel* block = lookup_block(map, bx, by, bz, &checked);
+        const bool dynamic_here = config_.dynamic_on && !checked;
+        const std::int32_t x0 = bx * 8 > lo[0] ? bx * 8 : lo[0];
+        const std::int32_t x1 = bx * 8 + 7 < hi[0] ? bx * 8 + 7 : hi[0];
+        const std::int32_t y0 = by * 8 > lo[1] ? by * 8 : lo[1];
+        const std::int32_t y1 = by * 8 + 7 < hi[1] ? by * 8 + 7 : hi[1];
+        const std::int32_t z0 = bz * 8 > lo[2] ? bz * 8 : lo[2];
+        const std::int32_t z1 = bz * 8 + 7 < hi[2] ? bz * 8 + 7 : hi[2];
+        for (std::int32_t z = z0; z <= z1; ++z) {
+          for (std::int32_t y = y0; y <= y1; ++y) {
+            VoxelTerms* row = grid_ + ((z - lo[2]) * grid_stride_[2] +
+                                       (y - lo[1]) * grid_stride_[1] + (x0 - lo[0]));
+            for (std::int32_t x = x0; x <= x1; ++x, ++row) {
+              float now = unknown_term_;
+              float dyn = 0.0f;
+              if (block != nullptr) {
+                const std::uint32_t local =
+                    static_cast<std::uint32_t>((x & 7) | ((y & 7) << 3) | ((z & 7) << 6));
+                if (voxel_terms(block[local], dynamic_here, &now, &dyn)) dyn = -1.0f;
+              }
+              *row = VoxelTerms{now, dyn};
+            }
+          }
+        }
+      }
+    }
+  }
+  grid_ready_ = true;
 }
 
 float GainEvaluator::sigmoid(std::uint32_t sessions_since_seen) const {
@@ -272,6 +356,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   }
   open_session_ = map.open_session();
   current_session_ = map.current_session();
+  open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
   if (!hold_blocks_) forget_blocks();
   std::memset(near_bits_, 0, 2 * near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
@@ -282,8 +367,13 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   const float lo[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
   const float hi[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
   const float pm[3] = {p.x, p.y, p.z};
-  origin_block_ =
-      lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3, &origin_block_checked_);
+  if (grid_ready_) {
+    grid_origin_index_ = (okey[0] - grid_lo_[0]) + (okey[1] - grid_lo_[1]) * grid_stride_[1] +
+                         (okey[2] - grid_lo_[2]) * grid_stride_[2];
+  } else {
+    origin_block_ =
+        lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3, &origin_block_checked_);
+  }
   near_origin_index_ = near_half_ * (1 + static_cast<std::int32_t>(near_side_) +
                                      static_cast<std::int32_t>(near_side_ * near_side_));
   std::uint32_t steps = 0;
@@ -318,232 +408,266 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   return Status::kOk;
 }
 
-// Walks one ray in voxel units (t_end = where counting stops, in voxels) and returns its gain.
-float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
-                              const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
-  const float* d = dirs_ + 3u * ray;
+// The traversal state of one ray: the fixed-point times of the next boundary per axis and the
+// in-block voxel index and block key (the grid index is kept by GridWalker).
+struct GainEvaluator::RayState {
   std::int32_t step[3];
-  RayTime t_max[3];
-  RayTime t_delta[3];
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] > 1.0e-9f) {
-      step[a] = 1;
-      t_delta[a] = to_ray_time(1.0f / d[a]);
-      t_max[a] = to_ray_time((static_cast<float>(okey[a] + 1) - origin[a]) / d[a]);
-    } else if (d[a] < -1.0e-9f) {
-      step[a] = -1;
-      t_delta[a] = to_ray_time(-1.0f / d[a]);
-      t_max[a] = to_ray_time((static_cast<float>(okey[a]) - origin[a]) / d[a]);
-    } else {
-      step[a] = 0;
-      t_delta[a] = to_ray_time(kRayTimeMax);
-      t_max[a] = to_ray_time(kRayTimeMax);
-    }
-  }
-  const std::int32_t side = static_cast<std::int32_t>(near_side_);
-  RayTime tx = t_max[0], ty = t_max[1], tz = t_max[2];
-  const RayTime dtx = t_delta[0], dty = t_delta[1], dtz = t_delta[2];
-  // Per axis (indexed by the step's axis): the change of the in-block index and of the
-  // near-field index, the in-block bits of that axis and their value at the block face the ray
-  // leaves through (7 going up, 0 going down). Only the block key is kept, not the voxel key.
-  std::int32_t block_key[3] = {okey[0] >> 3, okey[1] >> 3, okey[2] >> 3};
-  const std::int32_t local_step[3] = {step[0], step[1] * 8, step[2] * 64};
-  const std::int32_t near_step[3] = {step[0], step[1] * side, step[2] * side * side};
-  const std::int32_t face_bits[3] = {7, 7 << 3, 7 << 6};
-  const std::int32_t face[3] = {step[0] > 0 ? 7 : 0, step[1] > 0 ? 7 << 3 : 0,
-                                step[2] > 0 ? 7 << 6 : 0};
-  const RayTime near_t = to_ray_time(near_radius_m_ * inv_res_);
-  const RayTime end_t = to_ray_time(t_end);
-  const bool unknown_on = config_.unknown_on;
-  const bool dynamic_on = config_.dynamic_on;
-  const std::uint32_t min_changes = config_.dynamic_min_changes;
-  const bool revisit_on = config_.revisit_on;
-  const float w_unknown = config_.w_unknown;
-  // No session open: a value no 16-bit stamp can take.
-  const std::uint32_t open = open_session_ == 0u ? 0x10000u : open_session_;
-  const std::uint32_t current = current_session_;
-
-  // A free voxel's dynamic term counts once, from the first ray that passes it with no
-  // occupied voxel within `inflation` steps after it (bit 2 of the near field); its other terms
-  // count from the first ray that enters it (bit 1).
-  std::uint8_t* const seen_bits = near_bits_;
-  std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
-  float sum = 0.0f;
-  // Delay line of the free voxels' dynamic terms, slot = step number n & kLineMask: the term of
-  // step s is added at the first step after s + inflation (in step order, as if it had waited in
-  // a queue), or dropped when an occupied voxel comes first. Empty slots hold +0, which leaves
-  // the sum bit for bit unchanged (it is never -0), so each step adds its slot with no test.
-  // Near the origin the dynamic bit is claimed when the term enters the line and given back
-  // when it is dropped: no other ray runs in between, so that is the same as claiming it late.
-  constexpr std::uint32_t kLineMask = 2u * kMaxInflation - 1u;
-  auto slot = [](std::int32_t at) { return static_cast<std::uint32_t>(at) & kLineMask; };
-  float line[2 * kMaxInflation] = {};
-  std::uint32_t line_bit[2 * kMaxInflation];  // near-field index claimed at step s, or kFarVoxel
-  const std::int32_t lag = static_cast<std::int32_t>(config_.inflation_steps) + 1;
-  std::int32_t committed = 0;  // every step up to this one has left the line
-  auto commit_due = [&](std::int32_t n) {
-    while (committed + lag < n) {
-      ++committed;
-      sum += line[slot(committed)];
-      line[slot(committed)] = 0.0f;
-    }
-  };
-
-  const map::Voxel* block = origin_block_;
-  bool checked = origin_block_checked_;
-  // The dynamic term in this block: on, and the block not checked in the open session.
-  bool dynamic_here = dynamic_on && !checked;
-  auto enter_block = [&]() {
-    block = lookup_block(map, block_key[0], block_key[1], block_key[2], &checked);
-    dynamic_here = dynamic_on && !checked;
-  };
-  std::int32_t local = (okey[0] & 7) | ((okey[1] & 7) << 3) | ((okey[2] & 7) << 6);
-  std::int32_t near_idx = near_origin_index_;
-  std::int32_t n = 0;
-  std::int32_t near_last = 0;  // last step taken inside the near field
+  RayTime tx, ty, tz, dtx, dty, dtz;
   RayTime t = 0;
   // One traversal step into the next voxel along the axis whose boundary comes first (ties:
-  // x before y, then the lower of those before z). Returns the axis; the caller moves `local`
-  // (one add, or at a block face a flip of that axis' bits) and, in the near field, near_idx.
-  auto advance = [&]() {
-    const bool x_first = tx < ty;
-    const RayTime t_xy = x_first ? tx : ty;
-    const bool on_z = tz < t_xy;
-    t = on_z ? tz : t_xy;
-    const bool on_x = x_first && !on_z;
-    const bool on_y = !x_first && !on_z;
-    tx += dtx & (RayTime{0} - RayTime{on_x});
-    ty += dty & (RayTime{0} - RayTime{on_y});
-    tz += dtz & (RayTime{0} - RayTime{on_z});
-    return (static_cast<std::uint32_t>(on_z) << 1) | static_cast<std::uint32_t>(on_y);
-  };
-  // Moves `local` along `axis`; true when that left the block (block_key moved with it).
-  auto move_local = [&](std::uint32_t axis) {
-    if ((local & face_bits[axis]) == face[axis]) {
-      local ^= face_bits[axis];
+  // y before x, x or y before z). Masks, not branches: which axis comes first is unpredictable.
+  std::uint32_t advance() {
+    // Times stay below 2^62, so a difference's sign bit is the comparison, as a full mask.
+    const RayTime x_first = sign_mask(tx - ty);  // all ones when tx < ty
+    const RayTime t_xy = ty + ((tx - ty) & x_first);
+    const RayTime on_z = sign_mask(tz - t_xy);  // all ones when tz < t_xy
+    t = t_xy + ((tz - t_xy) & on_z);
+    const RayTime on_y = ~x_first & ~on_z;
+    tx += dtx & x_first & ~on_z;
+    ty += dty & on_y;
+    tz += dtz & on_z;
+    return static_cast<std::uint32_t>((on_z & 2u) | (on_y & 1u));
+  }
+};
+
+// Reads the voxels a ray enters from the map, block by block through the block cache.
+struct GainEvaluator::BlockWalker {
+  static constexpr bool kSkipsUnknownBlocks = true;
+  GainEvaluator* self;
+  const VoxelSource* map;
+  const map::Voxel* block;
+  bool dynamic_here;  // the dynamic term in this block: on, and not checked in the open session
+  std::int32_t local;
+  std::int32_t block_key[3];
+  std::int32_t local_step[3];
+  std::int32_t face[3];  // the axis' in-block bits at the face the ray leaves through
+  const std::int32_t* step;
+
+  bool in_unknown_block() const { return block == nullptr; }
+  // Moves along `axis`; true when that left the block (the next one is not looked up yet).
+  bool move_in_block(std::uint32_t axis) {
+    static constexpr std::int32_t kFaceBits[3] = {7, 7 << 3, 7 << 6};
+    if ((local & kFaceBits[axis]) == face[axis]) {
+      local ^= kFaceBits[axis];
       block_key[axis] += step[axis];
       return true;
     }
     local += local_step[axis];
     return false;
-  };
-  auto drop_pending = [&]() {
-    // Free voxels within `inflation` steps before it carry no dynamic term.
-    for (std::int32_t s = committed < 0 ? 1 : committed + 1; s < n; ++s) {
-      line[slot(s)] = 0.0f;
-      if (s <= near_last) {
-        const std::uint32_t idx = line_bit[slot(s)];
-        if (idx != kFarVoxel) {
-          dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] & ~(1u << (idx & 7u)));
+  }
+  void enter_block() {
+    bool checked = false;
+    block = self->lookup_block(*map, block_key[0], block_key[1], block_key[2], &checked);
+    dynamic_here = self->config_.dynamic_on && !checked;
+  }
+  void move(std::uint32_t axis) {
+    if (move_in_block(axis)) enter_block();
+  }
+  bool terms(float* now, float* dyn) const {
+    *dyn = 0.0f;
+    if (block == nullptr) {
+      *now = self->unknown_term_;
+      return false;
+    }
+    return self->voxel_terms(block[local], dynamic_here, now, dyn);
+  }
+};
+
+// Reads the voxels a ray enters from the term grid built by hold_map().
+struct GainEvaluator::GridWalker {
+  static constexpr bool kSkipsUnknownBlocks = false;
+  const VoxelTerms* grid;
+  std::int32_t index;
+  std::int32_t grid_step[3];
+
+  bool in_unknown_block() const { return false; }
+  bool move_in_block(std::uint32_t) { return false; }
+  void enter_block() {}
+  void move(std::uint32_t axis) { index += grid_step[axis]; }
+  bool terms(float* now, float* dyn) const {
+    const VoxelTerms e = grid[index];
+    *now = e.now;
+    *dyn = e.dyn;
+    return e.dyn < 0.0f;
+  }
+};
+
+// The terms of one voxel: `now` counts at once, `dyn` (a free voxel's dynamic term) only if no
+// occupied voxel follows within the inflation. Returns whether the voxel is occupied.
+inline bool GainEvaluator::voxel_terms(const map::Voxel& v, bool dynamic_here, float* now,
+                                       float* dyn) const {
+  *dyn = 0.0f;
+  if (v.log_odds == map::kUnknownLogOdds) {
+    *now = unknown_term_;
+    return false;
+  }
+  const bool occupied = v.log_odds >= 0;
+  float term = 0.0f;
+  if (v.last_session != open_stamp_) {  // not yet seen in the open session
+    const std::uint32_t since = current_session_ - v.last_session;
+    term = revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
+    if (dynamic_here) {
+      const std::uint32_t mk = v.markov;
+      const std::uint32_t fo = (mk >> map::kShiftFo) & map::kCounterMask;
+      const std::uint32_t of = (mk >> map::kShiftOf) & map::kCounterMask;
+      if (fo + of >= config_.dynamic_min_changes) {
+        if (occupied) {
+          term += occ_dyn_factor_[of] * recip_[(mk >> map::kShiftOcc) & map::kCounterMask];
+        } else {
+          *dyn = free_dyn_factor_[fo] * recip_[(mk >> map::kShiftFree) & map::kCounterMask];
         }
       }
     }
+  }
+  *now = term;
+  return occupied;
+}
+
+// Walks one ray (end_t = where counting stops) and returns its gain. The walker and the ray
+// state are copies: locals whose address never escapes stay in registers (through references,
+// every byte store to the bitmaps would force them back to memory).
+template <class Walker>
+float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t* steps) {
+  const std::int32_t side = static_cast<std::int32_t>(near_side_);
+  const std::int32_t near_step[3] = {r.step[0], r.step[1] * side, r.step[2] * side * side};
+  const RayTime near_t = to_ray_time(near_radius_m_ * inv_res_);
+  const float unknown_term = unknown_term_;
+
+  // A free voxel's dynamic term counts once, from the first ray that passes it with no
+  // occupied voxel within `inflation` steps after it (second near-field bitmap); its other
+  // terms count from the first ray that enters it (first bitmap).
+  std::uint8_t* const seen_bits = near_bits_;
+  std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
+  float sum = 0.0f;      // terms that count at once
+  float dyn_sum = 0.0f;  // free voxels' dynamic terms, less those an occupied voxel cancels
+  // The dynamic terms of the last kMaxInflation steps (slot = step & kRingMask), and for steps in
+  // the near field the bit each claimed (kFarVoxel: none).
+  constexpr std::uint32_t kRingMask = kMaxInflation - 1u;
+  static_assert((kMaxInflation & kRingMask) == 0, "the ring's size is a power of two");
+  float ring[kMaxInflation];
+  std::uint32_t ring_bit[kMaxInflation];
+  const std::int32_t inflation = static_cast<std::int32_t>(config_.inflation_steps);
+  std::int32_t near_idx = near_origin_index_;
+  std::int32_t n = 0;
+  std::int32_t near_last = 0;  // last step taken inside the near field
+  // Free voxels within `inflation` steps before the occupied one at step n carry no dynamic
+  // term; in the near field their claims are given back for later rays.
+  auto cancel_before = [&]() {
+    for (std::int32_t s = n - inflation > 1 ? n - inflation : 1; s < n; ++s) {
+      const std::uint32_t k = static_cast<std::uint32_t>(s) & kRingMask;
+      dyn_sum -= ring[k];
+      if (s <= near_last && ring_bit[k] != kFarVoxel) {
+        const std::uint32_t idx = ring_bit[k];
+        dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] & ~(1u << (idx & 7u)));
+      }
+    }
+    *steps += static_cast<std::uint32_t>(n);
+    return sum + dyn_sum;
   };
   // Voxels that may be shared with other rays: each is claimed in the near-field bitmap.
   const RayTime near_end = near_t < end_t ? near_t : end_t;
-  while (t < near_end) {
-    // One step a voxel and no skips here, so exactly one slot falls due (an unused, zero one
-    // during the first `lag` steps).
+  while (r.t < near_end) {
     ++n;
-    committed = n - lag;
-    sum += line[slot(committed)];
-    line[slot(committed)] = 0.0f;
     near_last = n;
     const std::uint32_t idx = static_cast<std::uint32_t>(near_idx);
     const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
     const std::uint8_t seen = seen_bits[idx >> 3];
-    const bool counted = (seen & mask) == 0;
     seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen | mask);
-    line_bit[slot(n)] = kFarVoxel;
-    // A voxel another ray entered first adds +0.
-    if (block == nullptr) {
-      if (unknown_on) sum += keep_if(w_unknown, counted);
-    } else {
-      const map::Voxel& v = block[local];
-      if (v.log_odds == map::kUnknownLogOdds) {
-        if (unknown_on) sum += keep_if(w_unknown, counted);
-      } else {
-        const bool occupied = v.log_odds >= 0;
-        if (v.last_session != open) {  // not yet seen in the open session
-          if (revisit_on) {
-            const std::uint32_t since = current - v.last_session;
-            const float revisit = revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
-            sum += keep_if(revisit, counted);
-          }
-          if (dynamic_here && map::n_fo(v) + map::n_of(v) >= min_changes) {
-            if (occupied) {
-              if (counted) {
-                sum += occ_dyn_factor_[map::n_of(v)] * recip_[map::n_occ(v)];
-              }
-            } else if ((dyn_bits[idx >> 3] & mask) == 0) {
-              dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] | mask);
-              line[slot(n)] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
-              line_bit[slot(n)] = idx;
-            }
-          }
-        }
-        if (occupied) {
-          drop_pending();
-          *steps += static_cast<std::uint32_t>(n);
-          return sum;
-        }
-      }
-    }
-    const std::uint32_t axis = advance();
+    float now, dyn;
+    const bool occupied = w.terms(&now, &dyn);
+    sum += keep_if(now, (seen & mask) == 0);  // a voxel another ray entered first adds +0
+    if (occupied) return cancel_before();
+    // The dynamic term is claimed unless another ray holds it (selects: not predictable).
+    const std::uint8_t held = dyn_bits[idx >> 3];
+    const bool claim = dyn != 0.0f && (held & mask) == 0;
+    dyn_bits[idx >> 3] =
+        static_cast<std::uint8_t>(held | (mask & (0u - static_cast<unsigned>(claim))));
+    dyn = keep_if(dyn, claim);
+    const std::uint32_t k = static_cast<std::uint32_t>(n) & kRingMask;
+    ring[k] = dyn;
+    ring_bit[k] = claim ? idx : kFarVoxel;
+    dyn_sum += dyn;
+    const std::uint32_t axis = r.advance();
     near_idx += near_step[axis];
-    if (move_local(axis)) enter_block();
+    w.move(axis);
   }
   // Beyond the near field no voxel is shared: nothing to claim.
-  while (t < end_t) {
-    if (block == nullptr) {
+  while (r.t < end_t) {
+    if (Walker::kSkipsUnknownBlocks && w.in_unknown_block()) {
       // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
       // without reading any.
       std::uint32_t k = 0;
       bool left = false;
       do {
         ++k;
-        left = move_local(advance());
-      } while (!left && t < end_t);
+        left = w.move_in_block(r.advance());
+      } while (!left && r.t < end_t);
+      const std::int32_t first = n + 1;
       n += static_cast<std::int32_t>(k);
-      if (unknown_on) sum += w_unknown * static_cast<float>(k);
-      if (left && t < end_t) enter_block();
+      sum += unknown_term * static_cast<float>(k);
+      // The skipped steps hold no dynamic term.
+      for (std::int32_t s = n - inflation + 1 > first ? n - inflation + 1 : first; s <= n; ++s) {
+        ring[static_cast<std::uint32_t>(s) & kRingMask] = 0.0f;
+      }
+      if (left && r.t < end_t) w.enter_block();
       continue;
     }
     ++n;
-    // One slot falls due per step; after a skip also those of the skipped steps, in order.
-    if (committed + lag + 1 < n) commit_due(n - 1);
-    committed = n - lag;
-    sum += line[slot(committed)];
-    line[slot(committed)] = 0.0f;
-    const map::Voxel& v = block[local];
-    if (v.log_odds == map::kUnknownLogOdds) {
-      if (unknown_on) sum += w_unknown;
-    } else {
-      const bool occupied = v.log_odds >= 0;
-      if (v.last_session != open) {  // not yet seen in the open session
-        if (revisit_on) {
-          const std::uint32_t since = current - v.last_session;
-          sum += revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
-        }
-        if (dynamic_here && map::n_fo(v) + map::n_of(v) >= min_changes) {
-          if (occupied) {
-            sum += occ_dyn_factor_[map::n_of(v)] * recip_[map::n_occ(v)];
-          } else {
-            line[slot(n)] = free_dyn_factor_[map::n_fo(v)] * recip_[map::n_free(v)];
-          }
-        }
-      }
-      if (occupied) {
-        drop_pending();
-        *steps += static_cast<std::uint32_t>(n);
-        return sum;
-      }
-    }
-    if (move_local(advance())) enter_block();
+    float now, dyn;
+    const bool occupied = w.terms(&now, &dyn);
+    sum += now;
+    if (occupied) return cancel_before();
+    ring[static_cast<std::uint32_t>(n) & kRingMask] = dyn;
+    dyn_sum += dyn;
+    w.move(r.advance());
   }
-  commit_due(n + lag);  // the ray ended with no occupied voxel: every waiting term counts
   *steps += static_cast<std::uint32_t>(n);
-  return sum;
+  return sum + dyn_sum;
+}
+
+float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
+                              const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
+  const float* d = dirs_ + 3u * ray;
+  RayState r;
+  RayTime t_max[3];
+  RayTime t_delta[3];
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] > 1.0e-9f) {
+      r.step[a] = 1;
+      t_delta[a] = to_ray_time(1.0f / d[a]);
+      t_max[a] = to_ray_time((static_cast<float>(okey[a] + 1) - origin[a]) / d[a]);
+    } else if (d[a] < -1.0e-9f) {
+      r.step[a] = -1;
+      t_delta[a] = to_ray_time(-1.0f / d[a]);
+      t_max[a] = to_ray_time((static_cast<float>(okey[a]) - origin[a]) / d[a]);
+    } else {
+      r.step[a] = 0;
+      t_delta[a] = to_ray_time(kRayTimeMax);
+      t_max[a] = to_ray_time(kRayTimeMax);
+    }
+  }
+  r.tx = t_max[0];
+  r.ty = t_max[1];
+  r.tz = t_max[2];
+  r.dtx = t_delta[0];
+  r.dty = t_delta[1];
+  r.dtz = t_delta[2];
+  const RayTime end_t = to_ray_time(t_end);
+  if (grid_ready_) {
+    GridWalker w{grid_, grid_origin_index_, {}};
+    for (int a = 0; a < 3; ++a) w.grid_step[a] = r.step[a] * grid_stride_[a];
+    return walk_ray(w, r, end_t, steps);
+  }
+  BlockWalker w{this,
+                &map,
+                origin_block_,
+                config_.dynamic_on && !origin_block_checked_,
+                (okey[0] & 7) | ((okey[1] & 7) << 3) | ((okey[2] & 7) << 6),
+                {okey[0] >> 3, okey[1] >> 3, okey[2] >> 3},
+                {r.step[0], r.step[1] * 8, r.step[2] * 64},
+                {r.step[0] > 0 ? 7 : 0, r.step[1] > 0 ? 7 << 3 : 0, r.step[2] > 0 ? 7 << 6 : 0},
+                r.step};
+  return walk_ray(w, r, end_t, steps);
 }
 
 }  // namespace revisit::explore

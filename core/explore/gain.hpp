@@ -44,6 +44,10 @@ struct GainConfig {
   plan::Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};
   // Cap on the near-field de-duplication bitmap (see GainEvaluator); init fails above it.
   std::size_t max_near_field_bytes = 1u << 20;
+  // Capacity (voxels, 8 bytes each) of the term grid: while a map is held (one replan), the
+  // terms of every voxel in the bounds are computed once and rays read them from this dense
+  // grid instead of the map's blocks. 0, or bounds with more voxels, reads the blocks.
+  std::uint32_t term_grid_voxels = 0;
 };
 
 // The gain at one position for the best view direction.
@@ -89,9 +93,14 @@ class GainEvaluator {
   // kInvalidArgument if the map's resolution differs from init's; kNotInitialised.
   Status evaluate(const VoxelSource& map, const plan::Vec3f& position, GainResult* out);
 
-  // While held, block look-ups are kept from one evaluation to the next: only for a batch of
-  // evaluations on a map that does not change in between (one replan). Releasing forgets them.
-  void hold_blocks(bool hold);
+  // Holds `map` for a batch of evaluations on it that it does not change in between (one
+  // replan): block look-ups are kept from one evaluation to the next and, with a term grid that
+  // covers the bounds, every voxel's terms are computed here once. Evaluations must then be on
+  // this map; release_map() forgets it all.
+  void hold_map(const VoxelSource& map);
+  void release_map();
+  // Whether the held map's terms are in the term grid (evaluations read it, not the blocks).
+  bool term_grid_ready() const { return grid_ready_; }
 
   // Per-bin gains of the last evaluation (yaw_bins values; bin b covers yaws
   // [b, b+1) * 2pi / yaw_bins).
@@ -114,6 +123,13 @@ class GainEvaluator {
   static bool layout(const GainConfig& config, float resolution_m, Layout* out);
   float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                  const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
+  struct RayState;
+  struct BlockWalker;
+  struct GridWalker;
+  template <class Walker>
+  float walk_ray(Walker w, RayState r, std::uint64_t end_t, std::uint32_t* steps);
+  bool voxel_terms(const map::Voxel& v, bool dynamic_here, float* now, float* dyn) const;
+  void build_term_grid(const VoxelSource& map);
   void forget_blocks();
   // `checked`: whether the block counts as checked for the dynamic term (see GainConfig).
   const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,
@@ -141,7 +157,8 @@ class GainEvaluator {
   float recip_[130] = {};         // 1 / (n + 2) for counters n in [0, 127]
   // The per-voxel factors that only depend on the config, multiplied once at init (the same
   // products the terms would form per voxel): wγ·σ(Δ), wβ·φ·(n + 1) and wβ·(n + 1).
-  float revisit_term_[256] = {};  // kSigmaEntries
+  float revisit_term_[256] = {};  // kSigmaEntries (zero with the term off)
+  float unknown_term_ = 0.0f;     // wα, or zero with the term off
   float free_dyn_factor_[128] = {};
   float occ_dyn_factor_[128] = {};
 
@@ -156,6 +173,20 @@ class GainEvaluator {
   static constexpr std::uint32_t kBlockCacheSize = 1024;
   BlockCacheEntry block_cache_[kBlockCacheSize];
   std::uint32_t generation_ = 0;
+  // The term grid: dyn < 0 marks an occupied voxel. x fastest; one voxel of margin round the
+  // bounds' voxels.
+  struct VoxelTerms {
+    float now;
+    float dyn;
+  };
+  VoxelTerms* grid_ = nullptr;
+  std::size_t grid_capacity_ = 0;
+  bool grid_ready_ = false;
+  std::int32_t grid_lo_[3] = {};
+  std::int32_t grid_dim_[3] = {};
+  std::int32_t grid_stride_[3] = {};
+  std::int32_t grid_origin_index_ = 0;
+  std::uint32_t open_stamp_ = 0x10000u;  // open session, or a value no 16-bit stamp takes
   bool hold_blocks_ = false;
   std::uint32_t open_session_ = 0;
   std::uint32_t current_session_ = 0;

@@ -1,4 +1,5 @@
-revisit_add_gtest(test_explore SOURCES test_gain.cpp test_explorer.cpp test_session.cpp
+revisit_add_gtest(test_explore SOURCES test_gain.cpp test_gain_term_grid.cpp test_explorer.cpp
+                  test_session.cpp
                   LIBS revisit::hal)
 if(TARGET revisit_explore_port)
   revisit_add_gtest(test_explore_mission SOURCES test_mission.cpp test_metrics.cpp

@@ -48,6 +48,7 @@ MissionConfig default_mission_config() {
   e.gain.sigmoid_a = 0.5f;
   e.gain.sigmoid_b = 6.0f;
   e.gain.inflation_steps = 4;
+  e.gain.term_grid_voxels = 1600000;  // 12.8 MB: the built-in worlds' bounds at 0.1 m
 
   explore::SessionConfig& s = c.session;
   s.budget_s = 20.0f;
@@ -150,6 +151,9 @@ std::vector<ConfigParam> config_params(MissionConfig& c) {
       {"gain.dynamic_once_per_block",
        "no dynamic term in a block of which any voxel was seen this session (thesis: false)",
        T::kBool, &e.gain.dynamic_once_per_block},
+      {"gain.term_grid_voxels",
+       "voxels (8 bytes each) of the per-replan term grid; 0 or smaller than the world: none",
+       T::kUint, &e.gain.term_grid_voxels},
       {"session.budget_s", "exploring time per session (thesis: 20 s); 0 = none", T::kFloat,
        &c.session.budget_s},
       {"session.budget_m", "exploring distance per session; 0 = none", T::kFloat,
