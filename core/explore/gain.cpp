@@ -11,7 +11,6 @@ constexpr float kTwoPi = 6.28318530717959f;
 constexpr float kMaxBinRad = 10.0f * kPi / 180.0f + 1.0e-6f;
 constexpr std::uint32_t kSigmaEntries = 256;
 constexpr std::uint32_t kMaxInflation = 16;
-constexpr std::uint32_t kFarVoxel = 0xFFFFFFFFu;  // beyond the near field: never shared
 
 // Ray parameters in fixed point: voxel units with 32 fraction bits. Integer compares and
 // selects keep the traversal's loop-carried chain to a few cycles per step; with float state
@@ -34,14 +33,9 @@ float wrap_pi(float a) {
   return a;
 }
 
-// v if keep, else +0, without a branch (whether another ray was first is not predictable).
-float keep_if(float v, bool keep) {
-  std::uint32_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  bits &= 0u - static_cast<std::uint32_t>(keep);
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
+// Factor of a term by whether another ray already holds it (terms are finite and >= 0, so the
+// product is the term or +0).
+constexpr float kKeep[2] = {1.0f, 0.0f};
 
 std::int32_t floor_to_int(float v) { return static_cast<std::int32_t>(std::floor(v)); }
 
@@ -124,7 +118,7 @@ bool GainEvaluator::layout(const GainConfig& c, float res, Layout* out) {
   if (near > c.range_m + diag) near = c.range_m + diag;
   const std::uint32_t half = static_cast<std::uint32_t>(std::ceil((near + diag) / res)) + 1u;
   const std::uint64_t side = 2u * std::uint64_t{half} + 1u;
-  const std::uint64_t bytes = (side * side * side + 7u) / 8u;
+  const std::uint64_t bytes = side * side * side;  // one byte per voxel
   if (bytes > c.max_near_field_bytes) return false;
   out->rays = n;
   out->window = window;
@@ -140,7 +134,7 @@ std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolu
   const std::size_t slack = 8 * 16;
   return slack + sizeof(float) * 3 * l.rays + sizeof(std::uint16_t) * l.rays +
          sizeof(float) * config.yaw_bins + sizeof(float) * (config.yaw_bins + l.window + 1) +
-         2 * l.near_bytes + sizeof(float) * kSigmaEntries +
+         l.near_bytes + sizeof(float) * kSigmaEntries +
          sizeof(VoxelTerms) * std::size_t{config.term_grid_voxels};
 }
 
@@ -151,7 +145,7 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   std::uint16_t* ray_bin = arena.take_array<std::uint16_t>(l.rays);
   float* bins = arena.take_array<float>(config.yaw_bins);
   float* prefix = arena.take_array<float>(config.yaw_bins + l.window + 1u);
-  std::uint8_t* near_bits = arena.take_array<std::uint8_t>(2 * l.near_bytes);
+  std::uint8_t* near_bits = arena.take_array<std::uint8_t>(l.near_bytes);
   float* sigma = arena.take_array<float>(kSigmaEntries);
   VoxelTerms* grid = nullptr;
   if (config.term_grid_voxels > 0) {
@@ -358,7 +352,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   current_session_ = map.current_session();
   open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
   if (!hold_blocks_) forget_blocks();
-  std::memset(near_bits_, 0, 2 * near_bytes_);
+  std::memset(near_bits_, 0, near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
 
   const float origin[3] = {p.x * inv_res_, p.y * inv_res_, p.z * inv_res_};  // voxel units
@@ -534,14 +528,13 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   const float unknown_term = unknown_term_;
 
   // A free voxel's dynamic term counts once, from the first ray that passes it with no
-  // occupied voxel within `inflation` steps after it (second near-field bitmap); its other
-  // terms count from the first ray that enters it (first bitmap).
-  std::uint8_t* const seen_bits = near_bits_;
-  std::uint8_t* const dyn_bits = near_bits_ + near_bytes_;
+  // occupied voxel within `inflation` steps after it (bit 1 of its near-field byte); its other
+  // terms count from the first ray that enters it (bit 0).
+  std::uint8_t* const near = near_bits_;
   float sum = 0.0f;      // terms that count at once
   float dyn_sum = 0.0f;  // free voxels' dynamic terms, less those an occupied voxel cancels
   // The dynamic terms of the last kMaxInflation steps (slot = step & kRingMask), and for steps in
-  // the near field the bit each claimed (kFarVoxel: none).
+  // the near field the voxel's near-field index (its claim, if the term is not zero).
   constexpr std::uint32_t kRingMask = kMaxInflation - 1u;
   static_assert((kMaxInflation & kRingMask) == 0, "the ring's size is a power of two");
   float ring[kMaxInflation];
@@ -556,9 +549,8 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
     for (std::int32_t s = n - inflation > 1 ? n - inflation : 1; s < n; ++s) {
       const std::uint32_t k = static_cast<std::uint32_t>(s) & kRingMask;
       dyn_sum -= ring[k];
-      if (s <= near_last && ring_bit[k] != kFarVoxel) {
-        const std::uint32_t idx = ring_bit[k];
-        dyn_bits[idx >> 3] = static_cast<std::uint8_t>(dyn_bits[idx >> 3] & ~(1u << (idx & 7u)));
+      if (s <= near_last && ring[k] != 0.0f) {
+        near[ring_bit[k]] = static_cast<std::uint8_t>(near[ring_bit[k]] & ~2u);
       }
     }
     *steps += static_cast<std::uint32_t>(n);
@@ -570,22 +562,19 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
     ++n;
     near_last = n;
     const std::uint32_t idx = static_cast<std::uint32_t>(near_idx);
-    const std::uint8_t mask = static_cast<std::uint8_t>(1u << (idx & 7u));
-    const std::uint8_t seen = seen_bits[idx >> 3];
-    seen_bits[idx >> 3] = static_cast<std::uint8_t>(seen | mask);
+    const std::uint32_t held = near[idx];
+    // Claims both bits: a voxel whose dynamic term is zero may hold bit 1 for good (the term is
+    // the voxel's own, zero for every ray). Another ray's claims make the terms +0: a product
+    // with 1 or 0, no branch.
+    near[idx] = static_cast<std::uint8_t>(held | 3u);
     float now, dyn;
     const bool occupied = w.terms(&now, &dyn);
-    sum += keep_if(now, (seen & mask) == 0);  // a voxel another ray entered first adds +0
+    sum += now * kKeep[held & 1u];
     if (occupied) return cancel_before();
-    // The dynamic term is claimed unless another ray holds it (selects: not predictable).
-    const std::uint8_t held = dyn_bits[idx >> 3];
-    const bool claim = dyn != 0.0f && (held & mask) == 0;
-    dyn_bits[idx >> 3] =
-        static_cast<std::uint8_t>(held | (mask & (0u - static_cast<unsigned>(claim))));
-    dyn = keep_if(dyn, claim);
+    dyn *= kKeep[(held >> 1) & 1u];
     const std::uint32_t k = static_cast<std::uint32_t>(n) & kRingMask;
     ring[k] = dyn;
-    ring_bit[k] = claim ? idx : kFarVoxel;
+    ring_bit[k] = idx;
     dyn_sum += dyn;
     const std::uint32_t axis = r.advance();
     near_idx += near_step[axis];
