@@ -114,6 +114,9 @@ int main(int argc, char** argv) {
   if (checker.init(cc, dmap.get()) != Status::kOk) return 1;
   explore::DynamicMapSource source(dmap.get());
   checker.set_block_source(&source);
+  std::vector<std::uint64_t> columns(
+      plan::MapEdgeChecker::column_words(cc.bounds, cc.body, cc.margin_m, 0.1f));
+  checker.set_column_memory(columns.data(), columns.size());
   explore::Explorer explorer;
   const Status s = explorer.init(cfg.explorer, 0.1f, arena, &checker, &source);
   if (s != Status::kOk) {

@@ -104,7 +104,9 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
     ++stats_.fresh_trees;
   }
   out->kept_nodes = kept ? planner_.tree().size() : 0u;
+  checker_->hold_map();  // the map does not change during the replan
   planner_.grow_to(rng, config_.nodes_per_replan, config_.max_iterations_per_replan);
+  checker_->release_map();
 
   // Gains of every node on the current map (the kept branch too: the map changed under it).
   const plan::NodeTree& tree = planner_.tree();

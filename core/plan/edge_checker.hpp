@@ -9,6 +9,10 @@ namespace revisit::plan {
 class EdgeChecker {
  public:
   virtual bool edge_free(const Vec3f& from, const Vec3f& to) = 0;
+  // A batch of checks on a map that does not change until release_map() (one replan): the
+  // checker may precompute from it. Verdicts are the same either way.
+  virtual void hold_map() {}
+  virtual void release_map() {}
 
  protected:
   ~EdgeChecker() = default;

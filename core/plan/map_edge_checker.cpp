@@ -188,6 +188,30 @@ bool keys_in_range(const Vec3f& lo, const Vec3f& hi, float inv_res) {
          std::fabs(hi.y * inv_res) < lim && std::fabs(hi.z * inv_res) < lim;
 }
 
+// The grid's voxel range [lo, lo + dim) over bounds grown by `reach`; false if not finite or
+// beyond the key range.
+bool column_extent(const Aabb& bounds, float reach, float res, std::int32_t lo[3],
+                   std::int32_t dim[3]) {
+  const float mins[3] = {bounds.min.x, bounds.min.y, bounds.min.z};
+  const float maxs[3] = {bounds.max.x, bounds.max.y, bounds.max.z};
+  for (int a = 0; a < 3; ++a) {
+    const double l = std::floor(static_cast<double>(mins[a] - reach) / static_cast<double>(res));
+    const double h = std::floor(static_cast<double>(maxs[a] + reach) / static_cast<double>(res));
+    if (!(l >= -static_cast<double>(map::kMaxVoxelCoord)) ||
+        !(h <= static_cast<double>(map::kMaxVoxelCoord)) || !(h >= l)) {
+      return false;
+    }
+    lo[a] = static_cast<std::int32_t>(l);
+    dim[a] = static_cast<std::int32_t>(h - l) + 1;
+  }
+  return true;
+}
+
+// The body's reach beyond the segment that edge_free() enumerates voxels within.
+float enumeration_radius(const BodyConfig& body, float margin_m) {
+  return body.bounding_radius_m() + margin_m;
+}
+
 }  // namespace
 
 Status MapEdgeChecker::init(const MapCheckerConfig& config, const map::OccupancyQuery* map) {
@@ -219,9 +243,10 @@ Status MapEdgeChecker::set_map(const map::OccupancyQuery* map) {
   if (!(res > 0.0f) || !std::isfinite(res)) return Status::kInvalidArgument;
   map_ = map;
   blocks_ = nullptr;
+  columns_ready_ = false;
   res_m_ = res;
   margin_m_ = config_.margin_m >= 0.0f ? config_.margin_m : 0.01f * res;
-  enum_radius_m_ = config_.body.bounding_radius_m() + margin_m_;
+  enum_radius_m_ = enumeration_radius(config_.body, margin_m_);
   skip_dist_m_ = enum_radius_m_ + 0.5f * std::sqrt(3.0f) * res;
   sure_dist_m_ = config_.body.inscribed_radius_m();
   return Status::kOk;
@@ -242,6 +267,99 @@ const map::Voxel* MapEdgeChecker::block_at(std::int32_t bx, std::int32_t by, std
     ++stats_.block_lookups;
   }
   return e.voxels;
+}
+
+std::size_t MapEdgeChecker::column_words(const Aabb& bounds, const BodyConfig& body, float margin_m,
+                                         float resolution_m) {
+  if (!(resolution_m > 0.0f) || !bounds.valid()) return 0;
+  const float margin = margin_m < 0.0f ? 0.01f * resolution_m : margin_m;
+  std::int32_t lo[3], dim[3];
+  if (!column_extent(bounds, enumeration_radius(body, margin) + resolution_m, resolution_m, lo,
+                     dim) ||
+      dim[2] > 64) {
+    return 0;
+  }
+  return static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]);
+}
+
+void MapEdgeChecker::set_column_memory(std::uint64_t* words, std::size_t count) {
+  columns_ = count == 0 ? nullptr : words;
+  column_capacity_ = words == nullptr ? 0 : count;
+  columns_ready_ = false;
+}
+
+void MapEdgeChecker::hold_map() {
+  columns_ready_ = false;
+  if (columns_ == nullptr || map_ == nullptr) return;
+  // One voxel more than the enumeration reaches, so rounding at the edge never leaves it.
+  if (!column_extent(config_.bounds, enum_radius_m_ + res_m_, res_m_, column_lo_, column_dim_) ||
+      column_dim_[2] > 64 ||
+      static_cast<std::uint64_t>(column_dim_[0]) * static_cast<std::uint64_t>(column_dim_[1]) >
+          column_capacity_) {
+    return;
+  }
+  const std::int32_t* lo = column_lo_;
+  const std::int32_t hi[3] = {lo[0] + column_dim_[0] - 1, lo[1] + column_dim_[1] - 1,
+                              lo[2] + column_dim_[2] - 1};
+  const std::size_t row = static_cast<std::size_t>(column_dim_[0]);
+  for (std::int32_t iy = lo[1]; iy <= hi[1]; ++iy) {
+    for (std::int32_t ix = lo[0]; ix <= hi[0]; ++ix) {
+      columns_[static_cast<std::size_t>(ix - lo[0]) + static_cast<std::size_t>(iy - lo[1]) * row] =
+          0;
+    }
+  }
+  if (++generation_ == 0) {  // a fresh block cache for the fill
+    for (BlockCacheEntry& e : block_cache_) e.generation = 0;
+    generation_ = 1;
+  }
+  // Block by block (one look-up each with a block source), then its voxels in the grid.
+  for (std::int32_t bz = lo[2] >> 3; bz <= hi[2] >> 3; ++bz) {
+    for (std::int32_t by = lo[1] >> 3; by <= hi[1] >> 3; ++by) {
+      for (std::int32_t bx = lo[0] >> 3; bx <= hi[0] >> 3; ++bx) {
+        const map::Voxel* voxels = blocks_ != nullptr ? block_at(bx, by, bz) : nullptr;
+        const std::int32_t z0 = bz * 8 > lo[2] ? bz * 8 : lo[2];
+        const std::int32_t z1 = bz * 8 + 7 < hi[2] ? bz * 8 + 7 : hi[2];
+        for (std::int32_t iy = by * 8 > lo[1] ? by * 8 : lo[1]; iy <= by * 8 + 7 && iy <= hi[1];
+             ++iy) {
+          for (std::int32_t ix = bx * 8 > lo[0] ? bx * 8 : lo[0]; ix <= bx * 8 + 7 && ix <= hi[0];
+               ++ix) {
+            std::uint64_t word = 0;
+            for (std::int32_t iz = z0; iz <= z1; ++iz) {
+              const map::VoxelState state =
+                  blocks_ == nullptr ? map_->state(map::VoxelKey{ix, iy, iz})
+                  : voxels == nullptr
+                      ? map::VoxelState::kUnknown
+                      : map::state_of(voxels[(ix & 7) | ((iy & 7) << 3) | ((iz & 7) << 6)]);
+              if (blocked(state))
+                word |= std::uint64_t{1} << static_cast<std::uint32_t>(iz - lo[2]);
+            }
+            columns_[static_cast<std::size_t>(ix - lo[0]) +
+                     static_cast<std::size_t>(iy - lo[1]) * row] |= word;
+          }
+        }
+      }
+    }
+  }
+  columns_ready_ = true;
+}
+
+const std::uint64_t* MapEdgeChecker::column_at(std::int32_t ix, std::int32_t iy) const {
+  const std::int32_t x = ix - column_lo_[0];
+  const std::int32_t y = iy - column_lo_[1];
+  if (x < 0 || y < 0 || x >= column_dim_[0] || y >= column_dim_[1]) return nullptr;
+  return columns_ + static_cast<std::size_t>(x) +
+         static_cast<std::size_t>(y) * static_cast<std::size_t>(column_dim_[0]);
+}
+
+bool MapEdgeChecker::blocked_at(const map::VoxelKey& key) {
+  if (columns_ready_) {
+    const std::uint64_t* column = column_at(key.x, key.y);
+    const std::int32_t z = key.z - column_lo_[2];
+    if (column != nullptr && z >= 0 && z < column_dim_[2]) {
+      return ((*column >> static_cast<std::uint32_t>(z)) & 1u) != 0;
+    }
+  }
+  return blocked(state_at(key));
 }
 
 map::VoxelState MapEdgeChecker::state_at(const map::VoxelKey& key) {
@@ -335,7 +453,7 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
       if (key == last) continue;
       last = key;
       ++stats_.voxels_visited;
-      if (blocked(state_at(key)) && voxel_hits(a, b, key)) {
+      if (blocked_at(key) && voxel_hits(a, b, key)) {
         ++stats_.edges_blocked;
         return false;
       }
@@ -364,6 +482,27 @@ bool MapEdgeChecker::edge_free(const Vec3f& a, const Vec3f& b) {
       const std::int32_t column_offset = (ix & 7) | ((iy & 7) << 3);
       const std::uint32_t column_voxels =
           z_hi >= z_lo ? static_cast<std::uint32_t>(z_hi - z_lo) + 1u : 0u;
+      const std::uint64_t* column = columns_ready_ ? column_at(ix, iy) : nullptr;
+      if (column != nullptr && column_voxels > 0 && z_lo >= column_lo_[2] &&
+          z_hi < column_lo_[2] + column_dim_[2] &&
+          column_voxels <= config_.max_voxels_per_edge - visited) {
+        // The held column grid: the blocked voxels of the run, lowest first (same voxels, same
+        // order and verdicts as reading them one by one).
+        const std::uint32_t from = static_cast<std::uint32_t>(z_lo - column_lo_[2]);
+        const std::uint64_t run =
+            (column_voxels == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << column_voxels) - 1u)
+            << from;
+        for (std::uint64_t hits = *column & run; hits != 0; hits &= hits - 1u) {
+          const std::int32_t iz = column_lo_[2] + static_cast<std::int32_t>(__builtin_ctzll(hits));
+          if (voxel_hits(a, b, map::VoxelKey{ix, iy, iz})) {
+            stats_.voxels_visited += visited + static_cast<std::uint32_t>(iz - z_lo) + 1u;
+            ++stats_.edges_blocked;
+            return false;
+          }
+        }
+        visited += column_voxels;
+        continue;
+      }
       if (blocks_ != nullptr && column_voxels <= config_.max_voxels_per_edge - visited) {
         // The whole column is within the budget: block by block, with no per-voxel budget or
         // block test (same voxels, same order).

@@ -56,6 +56,19 @@ class MapEdgeChecker final : public EdgeChecker {
 
   bool edge_free(const Vec3f& from, const Vec3f& to) override;
 
+  // Memory for a column grid: one 64-bit word of blocked bits per (x, y) voxel column of the
+  // bounds grown by the body's reach. While a map is held, edges then test whole columns of
+  // voxels at once (the words are filled by hold_map() when the bounds fit: at most `count`
+  // columns and 64 voxels high). nullptr / 0: none.
+  void set_column_memory(std::uint64_t* words, std::size_t count);
+  // Words a column grid over `bounds` needs at `resolution_m` for `body` (0: more than 64
+  // voxels high or not finite).
+  static std::size_t column_words(const Aabb& bounds, const BodyConfig& body, float margin_m,
+                                  float resolution_m);
+  void hold_map() override;
+  void release_map() override { columns_ready_ = false; }
+  bool columns_ready() const { return columns_ready_; }
+
   const MapCheckerStats& stats() const { return stats_; }
   void reset_stats() { stats_ = MapCheckerStats{}; }
   const MapCheckerConfig& config() const { return config_; }
@@ -71,6 +84,10 @@ class MapEdgeChecker final : public EdgeChecker {
   map::VoxelState state_at(const map::VoxelKey& key);
   // The block source's block (bx, by, bz) through the per-call cache.
   const map::Voxel* block_at(std::int32_t bx, std::int32_t by, std::int32_t bz);
+  // blocked(state_at(key)), from the column grid when it holds the voxel.
+  bool blocked_at(const map::VoxelKey& key);
+  // The column grid's word of (ix, iy), or nullptr outside it.
+  const std::uint64_t* column_at(std::int32_t ix, std::int32_t iy) const;
 
   // Block pointers looked up during the current edge_free() call (the map may change between
   // calls, so entries are stamped with the call's generation).
@@ -83,6 +100,14 @@ class MapEdgeChecker final : public EdgeChecker {
   const map::BlockSource* blocks_ = nullptr;
   BlockCacheEntry block_cache_[kBlockCacheSize];
   std::uint32_t generation_ = 0;
+
+  // Column grid: bit z - column_lo_[2] of word (x - lo_x) + (y - lo_y) * column_dim_[0] is set
+  // when voxel (x, y, z) is blocked.
+  std::uint64_t* columns_ = nullptr;
+  std::size_t column_capacity_ = 0;
+  bool columns_ready_ = false;
+  std::int32_t column_lo_[3] = {};
+  std::int32_t column_dim_[3] = {};
 
   MapCheckerConfig config_;
   const map::OccupancyQuery* map_ = nullptr;

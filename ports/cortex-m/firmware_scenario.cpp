@@ -16,7 +16,7 @@ namespace sh = revisit::cortexm::semihost;
 
 // The map and planner arena: fixed at build time; main() checks it covers what the scenario's
 // configuration needs (see scenario_map_config / scenario_planner_config).
-constexpr std::size_t kArenaBytes = 1152 * 1024;
+constexpr std::size_t kArenaBytes = 1184 * 1024;
 alignas(64) std::uint8_t g_arena[kArenaBytes];
 
 class SemihostingSink final : public revisit::scenario::LineSink {

@@ -90,6 +90,10 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     return false;
   }
   checker->set_block_source(&source);
+  // Columns of blocked voxels over the planning bounds, filled at each replan.
+  std::vector<std::uint64_t> columns(plan::MapEdgeChecker::column_words(
+      checker_cfg.bounds, checker_cfg.body, checker_cfg.margin_m, cfg.map.resolution_m));
+  checker->set_column_memory(columns.data(), columns.size());
   auto explorer = std::make_unique<explore::Explorer>();
   Status s = explorer->init(cfg.explorer, cfg.map.resolution_m, arena, checker.get(), &source);
   if (s != Status::kOk) {
