@@ -65,7 +65,8 @@ struct GainEvaluator::Layout {
   std::uint32_t rays = 0;
   std::uint32_t window = 0;
   float near_radius_m = 0.0f;
-  std::uint32_t near_side = 0;
+  std::uint32_t near_side = 0;    // voxels along x and along y
+  std::uint32_t near_height = 0;  // voxels along z
   std::size_t near_bytes = 0;
 };
 
@@ -117,13 +118,19 @@ bool GainEvaluator::layout(const GainConfig& c, float res, Layout* out) {
   if (near < 2.0f * diag) near = 2.0f * diag;
   if (near > c.range_m + diag) near = c.range_m + diag;
   const std::uint32_t half = static_cast<std::uint32_t>(std::ceil((near + diag) / res)) + 1u;
+  // Rays rise or fall at most sin(vfov / 2) per unit of length, so the near field is flatter.
+  const float rise = std::sin(0.5f * c.vfov_rad) * near + diag;
+  std::uint32_t half_z = static_cast<std::uint32_t>(std::ceil(rise / res)) + 2u;
+  if (half_z > half) half_z = half;
   const std::uint64_t side = 2u * std::uint64_t{half} + 1u;
-  const std::uint64_t bytes = side * side * side;  // one byte per voxel
+  const std::uint64_t height = 2u * std::uint64_t{half_z} + 1u;
+  const std::uint64_t bytes = side * side * height;  // one byte per voxel
   if (bytes > c.max_near_field_bytes) return false;
   out->rays = n;
   out->window = window;
   out->near_radius_m = near;
   out->near_side = static_cast<std::uint32_t>(side);
+  out->near_height = static_cast<std::uint32_t>(height);
   out->near_bytes = static_cast<std::size_t>(bytes);
   return true;
 }
@@ -134,7 +141,7 @@ std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolu
   const std::size_t slack = 8 * 16;
   return slack + sizeof(float) * 3 * l.rays + sizeof(std::uint16_t) * l.rays +
          sizeof(float) * config.yaw_bins + sizeof(float) * (config.yaw_bins + l.window + 1) +
-         l.near_bytes + sizeof(float) * kSigmaEntries +
+         l.near_bytes + sizeof(float) * kSigmaEntries + sizeof(RaySetup) * l.rays +
          sizeof(VoxelTerms) * std::size_t{config.term_grid_voxels};
 }
 
@@ -147,6 +154,8 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   float* prefix = arena.take_array<float>(config.yaw_bins + l.window + 1u);
   std::uint8_t* near_bits = arena.take_array<std::uint8_t>(l.near_bytes);
   float* sigma = arena.take_array<float>(kSigmaEntries);
+  RaySetup* ray_setup = arena.take_array<RaySetup>(l.rays);
+  if (ray_setup == nullptr) return Status::kCapacity;
   VoxelTerms* grid = nullptr;
   if (config.term_grid_voxels > 0) {
     grid = arena.take_array<VoxelTerms>(config.term_grid_voxels);
@@ -165,12 +174,24 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   near_radius_m_ = l.near_radius_m;
   near_side_ = l.near_side;
   near_half_ = static_cast<std::int32_t>((l.near_side - 1u) / 2u);
+  near_half_z_ = static_cast<std::int32_t>((l.near_height - 1u) / 2u);
   near_bytes_ = l.near_bytes;
   const std::uint32_t per_bin = config.rays_per_bin * config.ray_rows;
   for (std::uint32_t r = 0; r < l.rays; ++r) {
     ray_direction(config, r, dirs + 3u * r);
     ray_bin[r] = static_cast<std::uint16_t>(r / per_bin);
+    // What the traversal needs of the direction alone (components within 1e-9 of zero: the
+    // ray never crosses that axis' boundaries).
+    RaySetup& setup = ray_setup[r];
+    for (int a = 0; a < 3; ++a) {
+      const float d = dirs[3u * r + static_cast<std::uint32_t>(a)];
+      const bool moves = d > 1.0e-9f || d < -1.0e-9f;
+      setup.step[a] = !moves ? 0 : (d > 0.0f ? 1 : -1);
+      setup.inv_dir[a] = moves ? 1.0f / d : 0.0f;
+      setup.t_delta[a] = to_ray_time(moves ? 1.0f / (d > 0.0f ? d : -d) : kRayTimeMax);
+    }
   }
+  ray_setup_ = ray_setup;
   for (std::uint32_t d = 0; d < kSigmaEntries; ++d) {
     sigma[d] =
         1.0f / (1.0f + std::exp(-config.sigmoid_a * (static_cast<float>(d) - config.sigmoid_b)));
@@ -368,19 +389,16 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
     origin_block_ =
         lookup_block(map, okey[0] >> 3, okey[1] >> 3, okey[2] >> 3, &origin_block_checked_);
   }
-  near_origin_index_ = near_half_ * (1 + static_cast<std::int32_t>(near_side_) +
-                                     static_cast<std::int32_t>(near_side_ * near_side_));
+  near_origin_index_ = near_half_ * (1 + static_cast<std::int32_t>(near_side_)) +
+                       near_half_z_ * static_cast<std::int32_t>(near_side_ * near_side_);
   std::uint32_t steps = 0;
   for (std::uint32_t r = 0; r < ray_count_; ++r) {
-    const float* d = dirs_ + 3u * r;
+    const RaySetup& setup = ray_setup_[r];
     // Where the ray leaves the bounds (the origin is inside, so it never re-enters).
     float t_end = config_.range_m;
     for (int a = 0; a < 3; ++a) {
-      if (d[a] > 1.0e-9f) {
-        const float t = (hi[a] - pm[a]) / d[a];
-        if (t < t_end) t_end = t;
-      } else if (d[a] < -1.0e-9f) {
-        const float t = (lo[a] - pm[a]) / d[a];
+      if (setup.step[a] != 0) {
+        const float t = ((setup.step[a] > 0 ? hi[a] : lo[a]) - pm[a]) * setup.inv_dir[a];
         if (t < t_end) t_end = t;
       }
     }
@@ -616,24 +634,19 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
 
 float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                               const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
-  const float* d = dirs_ + 3u * ray;
+  const RaySetup& setup = ray_setup_[ray];
   RayState r;
   RayTime t_max[3];
   RayTime t_delta[3];
   for (int a = 0; a < 3; ++a) {
-    if (d[a] > 1.0e-9f) {
-      r.step[a] = 1;
-      t_delta[a] = to_ray_time(1.0f / d[a]);
-      t_max[a] = to_ray_time((static_cast<float>(okey[a] + 1) - origin[a]) / d[a]);
-    } else if (d[a] < -1.0e-9f) {
-      r.step[a] = -1;
-      t_delta[a] = to_ray_time(-1.0f / d[a]);
-      t_max[a] = to_ray_time((static_cast<float>(okey[a]) - origin[a]) / d[a]);
-    } else {
-      r.step[a] = 0;
-      t_delta[a] = to_ray_time(kRayTimeMax);
-      t_max[a] = to_ray_time(kRayTimeMax);
-    }
+    r.step[a] = setup.step[a];
+    t_delta[a] = setup.t_delta[a];
+    // To the first boundary ahead: the voxel's upper face going up, its lower face going down.
+    t_max[a] =
+        setup.step[a] == 0
+            ? t_delta[a]
+            : to_ray_time((static_cast<float>(okey[a] + (setup.step[a] > 0 ? 1 : 0)) - origin[a]) *
+                          setup.inv_dir[a]);
   }
   r.tx = t_max[0];
   r.ty = t_max[1];

@@ -145,12 +145,20 @@ class GainEvaluator {
   std::uint32_t ray_count_ = 0;
   std::uint32_t window_bins_ = 0;
   float* dirs_ = nullptr;  // 3 per ray
+  // Per ray, what its traversal needs of the direction alone (set at init).
+  struct RaySetup {
+    std::uint64_t t_delta[3];  // fixed-point voxels between boundaries per axis
+    float inv_dir[3];          // 1 / direction (0 where the ray does not move along the axis)
+    std::int32_t step[3];      // -1, 0 or +1
+  };
+  RaySetup* ray_setup_ = nullptr;
   std::uint16_t* ray_bin_ = nullptr;
   float* bins_ = nullptr;    // yaw_bins
   float* prefix_ = nullptr;  // yaw_bins + window_bins + 1
   std::uint8_t* near_bits_ = nullptr;
-  std::uint32_t near_side_ = 0;  // voxels per side of the near-field cube
+  std::uint32_t near_side_ = 0;  // voxels along x and y of the near-field box (z: fewer)
   std::int32_t near_half_ = 0;
+  std::int32_t near_half_z_ = 0;
   std::size_t near_bytes_ = 0;
   float near_radius_m_ = 0.0f;
   float* sigma_table_ = nullptr;  // kSigmaEntries
