@@ -10,6 +10,7 @@
 
 #include "core/common/rng.hpp"
 #include "core/explore/gain.hpp"
+#include "tests/explore/owned_gain.hpp"
 #include "tests/explore/test_map.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -21,16 +22,7 @@ using test::HandMap;
 
 constexpr float kPi = 3.14159265358979f;
 
-struct Evaluator {
-  explicit Evaluator(const GainConfig& c, float res = 0.1f)
-      : buffer(GainEvaluator::required_bytes(c, res)), arena(buffer.data(), buffer.size()) {
-    status = gain.init(c, res, arena);
-  }
-  std::vector<unsigned char> buffer;
-  MemoryArena arena;
-  GainEvaluator gain;
-  Status status;
-};
+using test::Evaluator;
 
 GainConfig only(bool unknown, bool dynamic, bool revisit) {
   GainConfig c;

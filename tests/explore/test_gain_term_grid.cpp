@@ -7,6 +7,7 @@
 
 #include "core/common/rng.hpp"
 #include "core/explore/gain.hpp"
+#include "tests/explore/owned_gain.hpp"
 #include "tests/explore/test_map.hpp"
 #include "tests/support/alloc_counter.hpp"
 
@@ -18,16 +19,7 @@ using test::HandMap;
 // Bounds of the test room: 6 x 6 x 2.4 m, not aligned to voxels or blocks.
 constexpr plan::Aabb kRoom{{-2.97f, -3.03f, -0.41f}, {3.02f, 2.96f, 1.99f}};
 
-struct Evaluator {
-  explicit Evaluator(const GainConfig& c, float res = 0.1f)
-      : buffer(GainEvaluator::required_bytes(c, res)), arena(buffer.data(), buffer.size()) {
-    status = gain.init(c, res, arena);
-  }
-  std::vector<unsigned char> buffer;
-  MemoryArena arena;
-  GainEvaluator gain;
-  Status status;
-};
+using test::Evaluator;
 
 GainConfig room_config() {
   GainConfig c;
