@@ -5,8 +5,19 @@
 
 namespace revisit::explore {
 namespace {
+
+// Holds the checker's map for a batch of edge checks on a map that does not change meanwhile.
+struct HeldMap {
+  explicit HeldMap(plan::EdgeChecker* checker) : checker_(checker) { checker_->hold_map(); }
+  ~HeldMap() { checker_->release_map(); }
+  HeldMap(const HeldMap&) = delete;
+  HeldMap& operator=(const HeldMap&) = delete;
+  plan::EdgeChecker* checker_;
+};
+
 constexpr std::size_t kPad = 16;
-}
+
+}  // namespace
 
 std::size_t Explorer::required_bytes(const ExplorerConfig& c, float resolution_m) {
   const std::size_t gain = GainEvaluator::required_bytes(c.gain, resolution_m);
@@ -104,9 +115,10 @@ Status Explorer::replan(const plan::Vec3f& position, float yaw_rad, Rng& rng, Re
     ++stats_.fresh_trees;
   }
   out->kept_nodes = kept ? planner_.tree().size() : 0u;
-  checker_->hold_map();  // the map does not change during the replan
-  planner_.grow_to(rng, config_.nodes_per_replan, config_.max_iterations_per_replan);
-  checker_->release_map();
+  {
+    const HeldMap held(checker_);  // the map does not change during the replan
+    planner_.grow_to(rng, config_.nodes_per_replan, config_.max_iterations_per_replan);
+  }
 
   // Gains of every node on the current map (the kept branch too: the map changed under it).
   const plan::NodeTree& tree = planner_.tree();
@@ -214,6 +226,7 @@ Status Explorer::plan_home(const plan::Vec3f& position, const plan::Vec3f& home,
   if (s != Status::kOk) return s;
   plan::GoalQuery q = config_.home_query;
   q.goal = home;
+  const HeldMap held(checker_);  // the map does not change during the search
   plan::NodeIndex reached = plan::kNoNode;
   s = planner_.find_path(q, rng, &reached);
   if (s != Status::kOk || reached == plan::kNoNode) {
