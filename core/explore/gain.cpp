@@ -139,30 +139,26 @@ std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolu
   Layout l;
   if (!layout(config, resolution_m, &l)) return 0;
   const std::size_t slack = 8 * 16;
-  return slack + sizeof(float) * 3 * l.rays + sizeof(std::uint16_t) * l.rays +
-         sizeof(float) * config.yaw_bins + sizeof(float) * (config.yaw_bins + l.window + 1) +
-         l.near_bytes + sizeof(float) * kSigmaEntries + sizeof(RaySetup) * l.rays +
+  return slack + sizeof(std::uint16_t) * l.rays + sizeof(float) * config.yaw_bins +
+         sizeof(float) * (config.yaw_bins + l.window + 1) + l.near_bytes +
+         sizeof(float) * kSigmaEntries + sizeof(RaySetup) * l.rays +
          sizeof(VoxelTerms) * std::size_t{config.term_grid_voxels};
 }
 
 Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryArena& arena) {
   Layout l;
   if (!layout(config, resolution_m, &l)) return Status::kInvalidArgument;
-  float* dirs = arena.take_array<float>(3u * l.rays);
   std::uint16_t* ray_bin = arena.take_array<std::uint16_t>(l.rays);
   float* bins = arena.take_array<float>(config.yaw_bins);
   float* prefix = arena.take_array<float>(config.yaw_bins + l.window + 1u);
-  std::uint8_t* near_bits = arena.take_array<std::uint8_t>(l.near_bytes);
+  std::uint8_t* near_field = arena.take_array<std::uint8_t>(l.near_bytes);
   float* sigma = arena.take_array<float>(kSigmaEntries);
   RaySetup* ray_setup = arena.take_array<RaySetup>(l.rays);
-  if (ray_setup == nullptr) return Status::kCapacity;
-  VoxelTerms* grid = nullptr;
-  if (config.term_grid_voxels > 0) {
-    grid = arena.take_array<VoxelTerms>(config.term_grid_voxels);
-    if (grid == nullptr) return Status::kCapacity;
-  }
-  if (dirs == nullptr || ray_bin == nullptr || bins == nullptr || prefix == nullptr ||
-      near_bits == nullptr || sigma == nullptr) {
+  VoxelTerms* grid =
+      config.term_grid_voxels > 0 ? arena.take_array<VoxelTerms>(config.term_grid_voxels) : nullptr;
+  if (ray_bin == nullptr || bins == nullptr || prefix == nullptr || near_field == nullptr ||
+      sigma == nullptr || ray_setup == nullptr ||
+      (config.term_grid_voxels > 0 && grid == nullptr)) {
     return Status::kCapacity;
   }
   config_ = config;
@@ -178,13 +174,14 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   near_bytes_ = l.near_bytes;
   const std::uint32_t per_bin = config.rays_per_bin * config.ray_rows;
   for (std::uint32_t r = 0; r < l.rays; ++r) {
-    ray_direction(config, r, dirs + 3u * r);
+    float dir[3];
+    ray_direction(config, r, dir);
     ray_bin[r] = static_cast<std::uint16_t>(r / per_bin);
     // What the traversal needs of the direction alone (components within 1e-9 of zero: the
     // ray never crosses that axis' boundaries).
     RaySetup& setup = ray_setup[r];
     for (int a = 0; a < 3; ++a) {
-      const float d = dirs[3u * r + static_cast<std::uint32_t>(a)];
+      const float d = dir[a];
       const bool moves = d > 1.0e-9f || d < -1.0e-9f;
       setup.step[a] = !moves ? 0 : (d > 0.0f ? 1 : -1);
       setup.inv_dir[a] = moves ? 1.0f / d : 0.0f;
@@ -210,9 +207,8 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   ray_bin_ = ray_bin;
   bins_ = bins;
   prefix_ = prefix;
-  near_bits_ = near_bits;
+  near_field_ = near_field;
   sigma_table_ = sigma;
-  dirs_ = dirs;
   grid_ = grid;
   grid_capacity_ = config.term_grid_voxels;
   grid_ready_ = false;
@@ -373,7 +369,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   current_session_ = map.current_session();
   open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
   if (!hold_blocks_) forget_blocks();
-  std::memset(near_bits_, 0, near_bytes_);
+  std::memset(near_field_, 0, near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
 
   const float origin[3] = {p.x * inv_res_, p.y * inv_res_, p.z * inv_res_};  // voxel units
@@ -537,7 +533,7 @@ inline bool GainEvaluator::voxel_terms(const map::Voxel& v, bool dynamic_here, f
 
 // Walks one ray (end_t = where counting stops) and returns its gain. The walker and the ray
 // state are copies: locals whose address never escapes stay in registers (through references,
-// every byte store to the bitmaps would force them back to memory).
+// every byte store to the near field would force them back to memory).
 template <class Walker>
 float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t* steps) {
   const std::int32_t side = static_cast<std::int32_t>(near_side_);
@@ -548,7 +544,7 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   // A free voxel's dynamic term counts once, from the first ray that passes it with no
   // occupied voxel within `inflation` steps after it (bit 1 of its near-field byte); its other
   // terms count from the first ray that enters it (bit 0).
-  std::uint8_t* const near = near_bits_;
+  std::uint8_t* const near = near_field_;
   float sum = 0.0f;      // terms that count at once
   float dyn_sum = 0.0f;  // free voxels' dynamic terms, less those an occupied voxel cancels
   // The dynamic terms of the last kMaxInflation steps (slot = step & kRingMask), and for steps in
@@ -574,7 +570,7 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
     *steps += static_cast<std::uint32_t>(n);
     return sum + dyn_sum;
   };
-  // Voxels that may be shared with other rays: each is claimed in the near-field bitmap.
+  // Voxels that may be shared with other rays: each is claimed in its near-field byte.
   const RayTime near_end = near_t < end_t ? near_t : end_t;
   while (r.t < near_end) {
     ++n;

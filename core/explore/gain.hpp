@@ -42,7 +42,7 @@ struct GainConfig {
 
   // Only voxels inside these bounds count; rays stop where they leave them.
   plan::Aabb bounds{{-1.0e4f, -1.0e4f, -1.0e4f}, {1.0e4f, 1.0e4f, 1.0e4f}};
-  // Cap on the near-field de-duplication bitmap (see GainEvaluator); init fails above it.
+  // Cap on the near field's de-duplication bytes (see GainEvaluator); init fails above it.
   std::size_t max_near_field_bytes = 1u << 20;
   // Capacity (voxels, 8 bytes each) of the term grid: while a map is held (one replan), the
   // terms of every voxel in the bounds are computed once and rays read them from this dense
@@ -79,9 +79,9 @@ struct GainStats {
 //
 // Each voxel counts at most once per evaluation: two rays at angle δ apart can only cross the
 // same voxel within diag/sin(δ) of the origin (diag = res·√3), so only voxels entered within
-// that "near field" are de-duplicated, with a bitmap cleared per evaluation; beyond it no voxel
-// can be shared. Memory: all from the arena at init; evaluate() never allocates and its work is
-// bounded by rays x (range / res) steps.
+// that "near field" are de-duplicated, with a byte per voxel cleared per evaluation; beyond it
+// no voxel can be shared. Memory: all from the arena at init; evaluate() never allocates and its
+// work is bounded by rays x (range / res) steps.
 class GainEvaluator {
  public:
   static std::size_t required_bytes(const GainConfig& config, float resolution_m);
@@ -113,7 +113,7 @@ class GainEvaluator {
 
   const GainConfig& config() const { return config_; }
   const GainStats& stats() const { return stats_; }
-  bool initialised() const { return dirs_ != nullptr; }
+  bool initialised() const { return ray_setup_ != nullptr; }
 
   // σ(Δ) as used by evaluate() (Δ clamped to the table).
   float sigmoid(std::uint32_t sessions_since_seen) const;
@@ -144,7 +144,6 @@ class GainEvaluator {
   float phi_ = 0.0f;
   std::uint32_t ray_count_ = 0;
   std::uint32_t window_bins_ = 0;
-  float* dirs_ = nullptr;  // 3 per ray
   // Per ray, what its traversal needs of the direction alone (set at init).
   struct RaySetup {
     std::uint64_t t_delta[3];  // fixed-point voxels between boundaries per axis
@@ -153,10 +152,10 @@ class GainEvaluator {
   };
   RaySetup* ray_setup_ = nullptr;
   std::uint16_t* ray_bin_ = nullptr;
-  float* bins_ = nullptr;    // yaw_bins
-  float* prefix_ = nullptr;  // yaw_bins + window_bins + 1
-  std::uint8_t* near_bits_ = nullptr;
-  std::uint32_t near_side_ = 0;  // voxels along x and y of the near-field box (z: fewer)
+  float* bins_ = nullptr;               // yaw_bins
+  float* prefix_ = nullptr;             // yaw_bins + window_bins + 1
+  std::uint8_t* near_field_ = nullptr;  // per voxel: bit 0 entered, bit 1 dynamic term claimed
+  std::uint32_t near_side_ = 0;         // voxels along x and y of the near-field box (z: fewer)
   std::int32_t near_half_ = 0;
   std::int32_t near_half_z_ = 0;
   std::size_t near_bytes_ = 0;
