@@ -552,7 +552,7 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   constexpr std::uint32_t kRingMask = kMaxInflation - 1u;
   static_assert((kMaxInflation & kRingMask) == 0, "the ring's size is a power of two");
   float ring[kMaxInflation];
-  std::uint32_t ring_bit[kMaxInflation];
+  std::uint32_t ring_voxel[kMaxInflation];
   const std::int32_t inflation = static_cast<std::int32_t>(config_.inflation_steps);
   std::int32_t near_idx = near_origin_index_;
   std::int32_t n = 0;
@@ -564,7 +564,7 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
       const std::uint32_t k = static_cast<std::uint32_t>(s) & kRingMask;
       dyn_sum -= ring[k];
       if (s <= near_last && ring[k] != 0.0f) {
-        near[ring_bit[k]] = static_cast<std::uint8_t>(near[ring_bit[k]] & ~2u);
+        near[ring_voxel[k]] = static_cast<std::uint8_t>(near[ring_voxel[k]] & ~2u);
       }
     }
     *steps += static_cast<std::uint32_t>(n);
@@ -588,7 +588,7 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
     dyn *= kKeep[(held >> 1) & 1u];
     const std::uint32_t k = static_cast<std::uint32_t>(n) & kRingMask;
     ring[k] = dyn;
-    ring_bit[k] = idx;
+    ring_voxel[k] = idx;
     dyn_sum += dyn;
     const std::uint32_t axis = r.advance();
     near_idx += near_step[axis];
