@@ -246,13 +246,17 @@ void GainEvaluator::build_term_grid(const VoxelSource& map) {
     const double hi = std::floor(static_cast<double>(hi_m[a]) / static_cast<double>(res_m_)) + 1.0;
     if (!(hi - lo + 1.0 <= static_cast<double>(grid_capacity_)) ||
         !(lo >= -static_cast<double>(map::kMaxVoxelCoord))) {
+      ++stats_.term_grid_too_small;
       return;
     }
     grid_lo_[a] = static_cast<std::int32_t>(lo);
     grid_dim_[a] = static_cast<std::int32_t>(hi - lo + 1.0);
     voxels *= static_cast<std::uint64_t>(grid_dim_[a]);
   }
-  if (voxels > grid_capacity_) return;
+  if (voxels > grid_capacity_) {
+    ++stats_.term_grid_too_small;
+    return;
+  }
   grid_stride_[0] = 1;
   grid_stride_[1] = grid_dim_[0];
   grid_stride_[2] = grid_dim_[0] * grid_dim_[1];
@@ -295,6 +299,7 @@ void GainEvaluator::build_term_grid(const VoxelSource& map) {
     }
   }
   grid_ready_ = true;
+  ++stats_.term_grids_built;
 }
 
 float GainEvaluator::sigmoid(std::uint32_t sessions_since_seen) const {

@@ -60,9 +60,11 @@ struct GainResult {
 
 struct GainStats {
   std::uint64_t evaluations = 0;
-  std::uint64_t voxel_steps = 0;    // voxels entered by rays (each costs at most one read)
-  std::uint64_t block_lookups = 0;  // VoxelSource::block() calls (one per block change)
-  std::uint64_t rejected = 0;       // positions that were not finite / outside the bounds
+  std::uint64_t voxel_steps = 0;          // voxels entered by rays (each costs at most one read)
+  std::uint64_t block_lookups = 0;        // VoxelSource::block() calls (one per block change)
+  std::uint64_t rejected = 0;             // positions that were not finite / outside the bounds
+  std::uint64_t term_grids_built = 0;     // hold_map() calls that filled the term grid
+  std::uint64_t term_grid_too_small = 0;  // hold_map() calls whose bounds did not fit it
 };
 
 // Information gain at a candidate position with the best of the yaws.

@@ -61,6 +61,7 @@ void expect_grid_matches_blocks(const GainConfig& c, const HandMap& m,
   ASSERT_EQ(grid.status, Status::kOk);
   grid.gain.hold_map(m);
   ASSERT_TRUE(grid.gain.term_grid_ready());
+  EXPECT_EQ(grid.gain.stats().term_grids_built, 1u);
   for (const plan::Vec3f& p : positions) {
     GainResult a, b;
     ASSERT_EQ(blocks.gain.evaluate(m, p, &a), Status::kOk);
@@ -138,6 +139,8 @@ TEST(GainTermGrid, BoundsLargerThanTheGridReadTheBlocks) {
   const HandMap m = mixed_room(7);
   e.gain.hold_map(m);
   EXPECT_FALSE(e.gain.term_grid_ready());
+  EXPECT_EQ(e.gain.stats().term_grid_too_small, 1u);
+  EXPECT_EQ(e.gain.stats().term_grids_built, 0u);
   Evaluator plain{c};
   GainResult a, b;
   ASSERT_EQ(e.gain.evaluate(m, {0.3f, 0.2f, 0.9f}, &a), Status::kOk);

@@ -208,6 +208,8 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
   const explore::GainStats& gs = explorer->gain().stats();
   result->gain_voxel_steps_per_eval =
       gs.evaluations ? double(gs.voxel_steps) / double(gs.evaluations) : 0.0;
+  result->term_grids_built = gs.term_grids_built;
+  result->term_grid_too_small = gs.term_grid_too_small;
   result->wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return true;

@@ -42,6 +42,9 @@ struct MissionResult {
   MissionMetrics::Slice slice;
   double wall_time_s = 0;
   double gain_voxel_steps_per_eval = 0;
+  // Replans whose gains read the term grid, and those whose world was too large for it.
+  std::uint64_t term_grids_built = 0;
+  std::uint64_t term_grid_too_small = 0;
 };
 
 // Runs cfg.sessions simulated sessions in `world` and measures them. progress(done) after each

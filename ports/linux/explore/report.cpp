@@ -110,6 +110,8 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
   o << "  \"replan_ms\": {\"median\": " << num(p.median) << ", \"p99\": " << num(p.p99)
     << ", \"max\": " << num(p.max) << ", \"count\": " << p.count << "},\n";
   o << "  \"gain_voxel_steps_per_evaluation\": " << num(r.gain_voxel_steps_per_eval) << ",\n";
+  o << "  \"gain_term_grid\": {\"built\": " << r.term_grids_built
+    << ", \"too_small\": " << r.term_grid_too_small << "},\n";
   o << "  \"wall_time_s\": " << num(r.wall_time_s) << ",\n";
   o << "  \"per_session\": [\n";
   for (std::size_t i = 0; i < r.records.size(); ++i) {
@@ -234,7 +236,12 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
       << num(r.staleness_mean) << " |\n";
     f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
     f << "| replan time (ms, thread CPU time) | median " << num(p.median) << ", p99 " << num(p.p99)
-      << ", max " << num(p.max) << " over " << p.count << " replans |\n";
+      << ", max " << num(p.max) << " over " << p.count << " replans";
+    if (r.term_grid_too_small > 0) {
+      f << " (" << r.term_grid_too_small
+        << " of them read the map's blocks: the world is larger than gain.term_grid_voxels)";
+    }
+    f << " |\n";
     f << "| wall time | " << num(r.wall_time_s) << " s |\n\n";
     f << "## Regions (share of sessions in which at least half of the region was observed)\n\n";
     f << "| region | visitation rate | mean voxel visitation |\n|---|---|---|\n";
