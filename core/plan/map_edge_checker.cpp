@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/common/floor_int.hpp"
+
 namespace revisit::plan {
 namespace {
 
@@ -177,9 +179,8 @@ Exact box_exact(const SweptBody& s) {
   return inner ? Exact::kHit : Exact::kUnsure;
 }
 
-std::int32_t floor_index(float v, float inv_res) {
-  return static_cast<std::int32_t>(std::floor(v * inv_res));
-}
+// Within keys_in_range() (checked before any voxel is enumerated).
+std::int32_t floor_index(float v, float inv_res) { return floor_int(v * inv_res); }
 
 bool keys_in_range(const Vec3f& lo, const Vec3f& hi, float inv_res) {
   const float lim = static_cast<float>(map::kMaxVoxelCoord);

@@ -10,6 +10,8 @@
 #define REVISIT_GRID_AVX 1
 #endif
 
+#include "core/common/floor_int.hpp"
+
 namespace revisit::plan {
 namespace {
 
@@ -18,10 +20,7 @@ namespace {
 std::int32_t cell_coord(float v, float limit) {
   if (!(v > -limit)) return -static_cast<std::int32_t>(limit);
   if (v > limit) return static_cast<std::int32_t>(limit);
-  // floor() by truncation (exact for |v| < 2^31; std::floor is a library call on baseline
-  // x86-64, which has no rounding instruction).
-  const std::int32_t t = static_cast<std::int32_t>(v);
-  return static_cast<float>(t) > v ? t - 1 : t;
+  return floor_int(v);
 }
 
 float min2(float a, float b) { return a < b ? a : b; }
