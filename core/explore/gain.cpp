@@ -223,6 +223,12 @@ void GainEvaluator::forget_blocks() {
   }
 }
 
+void GainEvaluator::read_sessions(const VoxelSource& map) {
+  open_session_ = map.open_session();
+  current_session_ = map.current_session();
+  open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
+}
+
 void GainEvaluator::hold_map(const VoxelSource& map) {
   forget_blocks();
   hold_blocks_ = true;
@@ -260,9 +266,7 @@ void GainEvaluator::build_term_grid(const VoxelSource& map) {
   grid_stride_[0] = 1;
   grid_stride_[1] = grid_dim_[0];
   grid_stride_[2] = grid_dim_[0] * grid_dim_[1];
-  open_session_ = map.open_session();
-  current_session_ = map.current_session();
-  open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
+  read_sessions(map);
   // Block by block: one look-up per block, then its voxels that lie in the grid.
   const std::int32_t* lo = grid_lo_;
   const std::int32_t hi[3] = {lo[0] + grid_dim_[0] - 1, lo[1] + grid_dim_[1] - 1,
@@ -370,9 +374,7 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
     ++stats_.rejected;
     return Status::kOutOfBounds;
   }
-  open_session_ = map.open_session();
-  current_session_ = map.current_session();
-  open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
+  read_sessions(map);
   if (!hold_blocks_) forget_blocks();
   std::memset(near_field_, 0, near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
@@ -421,8 +423,8 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   return Status::kOk;
 }
 
-// The traversal state of one ray: the fixed-point times of the next boundary per axis and the
-// in-block voxel index and block key (the grid index is kept by GridWalker).
+// The traversal state of one ray: its steps and the fixed-point times of the next boundary per
+// axis (where it is in the map or the grid is the walker's).
 struct GainEvaluator::RayState {
   std::int32_t step[3];
   RayTime tx, ty, tz, dtx, dty, dtz;
@@ -477,9 +479,9 @@ struct GainEvaluator::BlockWalker {
     if (move_in_block(axis)) enter_block();
   }
   bool terms(float* now, float* dyn) const {
-    *dyn = 0.0f;
     if (block == nullptr) {
       *now = self->unknown_term_;
+      *dyn = 0.0f;
       return false;
     }
     return self->voxel_terms(block[local], dynamic_here, now, dyn);
@@ -493,9 +495,6 @@ struct GainEvaluator::GridWalker {
   std::int32_t index;
   std::int32_t grid_step[3];
 
-  bool in_unknown_block() const { return false; }
-  bool move_in_block(std::uint32_t) { return false; }
-  void enter_block() {}
   void move(std::uint32_t axis) { index += grid_step[axis]; }
   bool terms(float* now, float* dyn) const {
     const VoxelTerms e = grid[index];
@@ -601,24 +600,26 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   }
   // Beyond the near field no voxel is shared: nothing to claim.
   while (r.t < end_t) {
-    if (Walker::kSkipsUnknownBlocks && w.in_unknown_block()) {
-      // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
-      // without reading any.
-      std::uint32_t k = 0;
-      bool left = false;
-      do {
-        ++k;
-        left = w.move_in_block(r.advance());
-      } while (!left && r.t < end_t);
-      const std::int32_t first = n + 1;
-      n += static_cast<std::int32_t>(k);
-      sum += unknown_term * static_cast<float>(k);
-      // The skipped steps hold no dynamic term.
-      for (std::int32_t s = n - inflation + 1 > first ? n - inflation + 1 : first; s <= n; ++s) {
-        ring[static_cast<std::uint32_t>(s) & kRingMask] = 0.0f;
+    if constexpr (Walker::kSkipsUnknownBlocks) {
+      if (w.in_unknown_block()) {
+        // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
+        // without reading any.
+        std::uint32_t k = 0;
+        bool left = false;
+        do {
+          ++k;
+          left = w.move_in_block(r.advance());
+        } while (!left && r.t < end_t);
+        const std::int32_t first = n + 1;
+        n += static_cast<std::int32_t>(k);
+        sum += unknown_term * static_cast<float>(k);
+        // The skipped steps hold no dynamic term.
+        for (std::int32_t s = n - inflation + 1 > first ? n - inflation + 1 : first; s <= n; ++s) {
+          ring[static_cast<std::uint32_t>(s) & kRingMask] = 0.0f;
+        }
+        if (left && r.t < end_t) w.enter_block();
+        continue;
       }
-      if (left && r.t < end_t) w.enter_block();
-      continue;
     }
     ++n;
     float now, dyn;
@@ -638,23 +639,21 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
   const RaySetup& setup = ray_setup_[ray];
   RayState r;
   RayTime t_max[3];
-  RayTime t_delta[3];
   for (int a = 0; a < 3; ++a) {
     r.step[a] = setup.step[a];
-    t_delta[a] = setup.t_delta[a];
     // To the first boundary ahead: the voxel's upper face going up, its lower face going down.
     t_max[a] =
         setup.step[a] == 0
-            ? t_delta[a]
+            ? setup.t_delta[a]
             : to_ray_time((static_cast<float>(okey[a] + (setup.step[a] > 0 ? 1 : 0)) - origin[a]) *
                           setup.inv_dir[a]);
   }
   r.tx = t_max[0];
   r.ty = t_max[1];
   r.tz = t_max[2];
-  r.dtx = t_delta[0];
-  r.dty = t_delta[1];
-  r.dtz = t_delta[2];
+  r.dtx = setup.t_delta[0];
+  r.dty = setup.t_delta[1];
+  r.dtz = setup.t_delta[2];
   const RayTime end_t = to_ray_time(t_end);
   if (grid_ready_) {
     GridWalker w{grid_, grid_origin_index_, {}};

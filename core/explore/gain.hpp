@@ -132,6 +132,8 @@ class GainEvaluator {
   float walk_ray(Walker w, RayState r, std::uint64_t end_t, std::uint32_t* steps);
   bool voxel_terms(const map::Voxel& v, bool dynamic_here, float* now, float* dyn) const;
   void build_term_grid(const VoxelSource& map);
+  // The map's open and current session, and the stamp the open one gives voxels.
+  void read_sessions(const VoxelSource& map);
   void forget_blocks();
   // `checked`: whether the block counts as checked for the dynamic term (see GainConfig).
   const map::Voxel* lookup_block(const VoxelSource& map, std::int32_t bx, std::int32_t by,

@@ -208,6 +208,11 @@ bool column_extent(const Aabb& bounds, float reach, float res, std::int32_t lo[3
   return true;
 }
 
+// MapCheckerConfig::margin_m, where negative: 1% of the voxel size.
+float effective_margin(float margin_m, float res) {
+  return margin_m >= 0.0f ? margin_m : 0.01f * res;
+}
+
 // The body's reach beyond the segment that edge_free() enumerates voxels within.
 float enumeration_radius(const BodyConfig& body, float margin_m) {
   return body.bounding_radius_m() + margin_m;
@@ -246,7 +251,7 @@ Status MapEdgeChecker::set_map(const map::OccupancyQuery* map) {
   blocks_ = nullptr;
   columns_ready_ = false;
   res_m_ = res;
-  margin_m_ = config_.margin_m >= 0.0f ? config_.margin_m : 0.01f * res;
+  margin_m_ = effective_margin(config_.margin_m, res);
   enum_radius_m_ = enumeration_radius(config_.body, margin_m_);
   skip_dist_m_ = enum_radius_m_ + 0.5f * std::sqrt(3.0f) * res;
   sure_dist_m_ = config_.body.inscribed_radius_m();
@@ -273,10 +278,10 @@ const map::Voxel* MapEdgeChecker::block_at(std::int32_t bx, std::int32_t by, std
 std::size_t MapEdgeChecker::column_words(const Aabb& bounds, const BodyConfig& body, float margin_m,
                                          float resolution_m) {
   if (!(resolution_m > 0.0f) || !bounds.valid()) return 0;
-  const float margin = margin_m < 0.0f ? 0.01f * resolution_m : margin_m;
   std::int32_t lo[3], dim[3];
-  if (!column_extent(bounds, enumeration_radius(body, margin) + resolution_m, resolution_m, lo,
-                     dim) ||
+  if (!column_extent(
+          bounds, enumeration_radius(body, effective_margin(margin_m, resolution_m)) + resolution_m,
+          resolution_m, lo, dim) ||
       dim[2] > 64) {
     return 0;
   }
