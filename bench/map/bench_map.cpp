@@ -67,6 +67,7 @@ struct Result {
   std::uint64_t revisit_occupied = 0, revisit_free = 0, octomap_occupied = 0, octomap_free = 0;
   double bytes_per_known_voxel = 0.0;
   map::MapStats stats;
+  int simd_lanes = 0;
 };
 
 bool load_graph(const std::string& name, const std::string& path, LoadedGraph* out,
@@ -146,9 +147,9 @@ std::unique_ptr<octomap::OcTree> make_octree(double res_m) {
 // the machine's load during the run affects both alike (the machine is shared); this costs
 // each library its cache state at every scan, a small handicap that falls on both.
 bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_octomap,
-              bool local_grid, bool simd, Result* result, map::DynamicMap* map,
-              std::unique_ptr<std::uint8_t[]>* memory, std::unique_ptr<octomap::OcTree>* tree,
-              std::string* error) {
+              bool local_grid, bool simd, std::uint32_t max_lanes, Result* result,
+              map::DynamicMap* map, std::unique_ptr<std::uint8_t[]>* memory,
+              std::unique_ptr<octomap::OcTree>* tree, std::string* error) {
   map::MapConfig config;
   config.resolution_m = static_cast<float>(run.res_m);
   config.params = map::OccupancyParams::default_preset();
@@ -162,6 +163,7 @@ bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_oc
     config.block_cache_bits = 0;
     config.hash_capacity = config.block_capacity;
     config.local_simd = simd;
+    config.local_simd_max_lanes = max_lanes;
   }
   const std::size_t bytes = map::DynamicMap::required_bytes(config);
   memory->reset(new std::uint8_t[bytes]);
@@ -203,6 +205,7 @@ bool run_both(const LoadedGraph& graph, const Run& run, int repeat, bool with_oc
   result->revisit_cpu_s = median(revisit_cpu);
   result->revisit_wall_s = median(revisit_wall);
   result->stats = map->stats();
+  result->simd_lanes = map->simd_lanes();
   if (with_octomap) {
     result->octomap_cpu_s = median(octomap_cpu);
     result->octomap_wall_s = median(octomap_wall);
@@ -267,6 +270,8 @@ int bench_main(int argc, char** argv) {
                  "trace every ray in the hashed scratch (MapConfig::local_range_m = 0)");
   flags.add_bool("no-simd", false,
                  "the dense grid's scalar loop only (MapConfig::local_simd = false)");
+  flags.add_int("simd-lanes", 0, "at most this many SIMD lanes: 4 (AVX2) or 8 (AVX-512); 0 = all",
+                0, 8);
   flags.add_int("repeat", 1, "runs per library and workload; the median is reported", 1, 99);
   std::string error;
   bool help = false;
@@ -283,6 +288,11 @@ int bench_main(int argc, char** argv) {
   const int repeat = static_cast<int>(flags.get_int("repeat"));
   const bool local_grid = !flags.get_bool("no-local-grid");
   const bool simd = !flags.get_bool("no-simd");
+  const std::uint32_t max_lanes = static_cast<std::uint32_t>(flags.get_int("simd-lanes"));
+  if (max_lanes != 0 && max_lanes != 4 && max_lanes != 8) {
+    std::fprintf(stderr, "bench-map: --simd-lanes: 0, 4 or 8, not %u\n", max_lanes);
+    return 2;
+  }
 
   std::vector<Run> runs;
   if (flags.get_bool("synthetic")) {
@@ -326,8 +336,8 @@ int bench_main(int argc, char** argv) {
     map::DynamicMap map;
     std::unique_ptr<std::uint8_t[]> memory;
     std::unique_ptr<octomap::OcTree> tree;
-    if (!run_both(graph, run, repeat, with_octomap, local_grid, simd, &result, &map, &memory, &tree,
-                  &error)) {
+    if (!run_both(graph, run, repeat, with_octomap, local_grid, simd, max_lanes, &result, &map,
+                  &memory, &tree, &error)) {
       std::fprintf(stderr, "revisit-bench-map: %s %g m: %s\n", run.name.c_str(), run.res_m,
                    error.c_str());
       return 1;
@@ -358,7 +368,7 @@ int bench_main(int argc, char** argv) {
     std::printf(
         "\n  revisit: %llu occupied, %llu free, %u of %u blocks, %.2f bytes/known voxel, "
         "rejected %llu, dropped %llu, scan scratch peak %u blocks, %llu flushes, %llu rays in "
-        "the dense grid\n",
+        "the dense grid (SIMD lanes: %d)\n",
         static_cast<unsigned long long>(result.revisit_occupied),
         static_cast<unsigned long long>(result.revisit_free), result.stats.blocks_used,
         result.stats.block_capacity, result.bytes_per_known_voxel,
@@ -367,7 +377,7 @@ int bench_main(int argc, char** argv) {
                                         result.stats.rejected_zero_length),
         static_cast<unsigned long long>(result.stats.dropped_updates),
         result.stats.scan_blocks_peak, static_cast<unsigned long long>(result.stats.scan_flushes),
-        static_cast<unsigned long long>(result.stats.local_rays));
+        static_cast<unsigned long long>(result.stats.local_rays), result.simd_lanes);
     if (result.have_octomap) {
       std::printf("  octomap: %llu occupied, %llu free; jaccard occupied %.5f, free %.5f\n",
                   static_cast<unsigned long long>(result.octomap_occupied),

@@ -37,7 +37,7 @@ struct DynamicMap::LocalRay {
 };
 
 namespace {
-constexpr int kLaneCount = 4;  // 64-bit lanes of an AVX2 register
+constexpr int kLaneCount = 8;  // 64-bit lanes of an AVX-512 register (AVX2 uses the first 4)
 }  // namespace
 
 // The SIMD kernel's lanes between batches of one scan (a ray keeps its lane until it is done).
@@ -97,6 +97,9 @@ Layout layout_of(const MapConfig& c) {
     return l;
   }
   std::uint64_t local_blocks = 0;
+  if (c.local_simd_max_lanes != 0 && c.local_simd_max_lanes != 4 && c.local_simd_max_lanes != 8) {
+    return l;
+  }
   if (c.local_range_m > 0.0f) {
     const double h = std::ceil(static_cast<double>(c.local_range_m) / res) + 1.0;
     if (!(h <= static_cast<double>(kMaxVoxelCoord))) return l;
@@ -238,8 +241,10 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
 #if defined(REVISIT_MAP_AVX2)
   local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2") &&
                 __builtin_cpu_supports("bmi2");
+  local_simd_lanes_ = config.local_simd_max_lanes != 4 && __builtin_cpu_supports("avx512f") ? 8 : 4;
 #else
   local_simd_ = false;
+  local_simd_lanes_ = 0;
 #endif
   voxels_ = voxels;
   clear();
@@ -786,6 +791,68 @@ std::int64_t DynamicMap::local_origin_bit() const {
 }
 
 #if defined(REVISIT_MAP_AVX2)
+// Gives every idle lane of the first `lanes` the next queued ray with steps (a ray keeps its lane
+// until it is done). Returns false when the queue ran out before every lane was busy.
+bool DynamicMap::refill_lanes(int lanes, std::uint32_t queued, std::uint32_t* next,
+                              std::int64_t origin_bit) {
+  LocalLanes& L = *local_lanes_;
+  int busy = 0;
+  for (int l = 0; l < lanes; ++l) {
+    if (L.busy[l] != 0 && L.rem[l] == 0) L.busy[l] = 0;
+    while (L.busy[l] == 0 && *next < queued) {
+      const LocalRay& r = local_rays_[(*next)++];
+      if (r.total == 0) continue;  // no step: only its hit, marked already
+      for (int i = 0; i < 3; ++i) {
+        L.t[i][l] = r.t[i];
+        L.dt[i][l] = r.dt[i];
+        L.left[i][l] = r.left[i];
+        L.stride[i][l] = r.stride[i];
+      }
+      L.bit[l] = origin_bit;
+      L.rem[l] = r.total;
+      L.busy[l] = 1;
+    }
+    busy += L.busy[l] != 0 ? 1 : 0;
+  }
+  return busy == lanes;
+}
+
+// Steps every lane by the fewest steps any of them has left; returns that count.
+std::int64_t DynamicMap::take_lane_steps(int lanes) {
+  LocalLanes& L = *local_lanes_;
+  std::int64_t steps = L.rem[0];
+  for (int l = 1; l < lanes; ++l) steps = L.rem[l] < steps ? L.rem[l] : steps;
+  for (int l = 0; l < lanes; ++l) L.rem[l] -= steps;
+  return steps;
+}
+
+// The scan's last rays: finish them one by one.
+void DynamicMap::finish_lanes(int lanes) {
+  LocalLanes& L = *local_lanes_;
+  for (int l = 0; l < lanes; ++l) {
+    if (L.busy[l] == 0) continue;
+    LocalRay r;
+    for (int i = 0; i < 3; ++i) {
+      r.t[i] = L.t[i][l];
+      r.dt[i] = L.dt[i][l];
+      r.left[i] = L.left[i][l];
+      r.stride[i] = L.stride[i][l];
+    }
+    r.total = L.rem[l];
+    trace_local_resume(r, L.bit[l]);
+    L.busy[l] = 0;
+    L.rem[l] = 0;
+  }
+}
+
+void DynamicMap::trace_local_batch(bool finish) {
+  if (local_simd_lanes_ == 8) {
+    trace_local_batch8(finish);
+  } else {
+    trace_local_batch4(finish);
+  }
+}
+
 // Four rays at a time, one per 64-bit lane, with VoxelRay's choice made branch-free: x where
 // tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go the same
 // way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step + kNever
@@ -793,7 +860,8 @@ std::int64_t DynamicMap::local_origin_bit() const {
 // what pays: the scalar loop's time is in mispredicted axis choices. A lane whose ray is done
 // takes the next queued ray; lanes keep their rays across batches, and `finish` (end of the
 // scan) completes the last ones one by one.
-__attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool finish) {
+__attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch4(bool finish) {
+  constexpr int kWidth = 4;
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
@@ -804,29 +872,8 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
   const __m256i one = _mm256_set1_epi64x(1);
   const __m256i low6 = _mm256_set1_epi64x(63);
   std::uint64_t* const lin = local_masks_;
-  for (;;) {
-    int busy = 0;
-    for (int l = 0; l < kLanes; ++l) {
-      if (L.busy[l] != 0 && L.rem[l] == 0) L.busy[l] = 0;
-      while (L.busy[l] == 0 && next < n) {
-        const LocalRay& r = local_rays_[next++];
-        if (r.total == 0) continue;  // no step: only its hit, marked already
-        for (int i = 0; i < 3; ++i) {
-          L.t[i][l] = r.t[i];
-          L.dt[i][l] = r.dt[i];
-          L.left[i][l] = r.left[i];
-          L.stride[i][l] = r.stride[i];
-        }
-        L.bit[l] = origin_bit;
-        L.rem[l] = r.total;
-        L.busy[l] = 1;
-      }
-      busy += L.busy[l] != 0 ? 1 : 0;
-    }
-    if (busy < kLanes) break;  // the queue is empty
-    std::int64_t steps = L.rem[0];
-    for (int l = 1; l < kLanes; ++l) steps = L.rem[l] < steps ? L.rem[l] : steps;
-    for (int l = 0; l < kLanes; ++l) L.rem[l] -= steps;
+  while (refill_lanes(kWidth, n, &next, origin_bit)) {
+    const std::int64_t steps = take_lane_steps(kWidth);
     __m256d tx = _mm256_load_pd(L.t[0]);
     __m256d ty = _mm256_load_pd(L.t[1]);
     __m256d tz = _mm256_load_pd(L.t[2]);
@@ -842,12 +889,12 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
     __m256i bit = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.bit));
     for (std::int64_t s = 0; s < steps; ++s) {
       // Mark the current voxels: word bit / 64, bit bit % 64 of the linear miss bitmap.
-      alignas(32) std::int64_t word[kLanes];
-      alignas(32) std::uint64_t mask[kLanes];
+      alignas(32) std::int64_t word[kWidth];
+      alignas(32) std::uint64_t mask[kWidth];
       _mm256_store_si256(reinterpret_cast<__m256i*>(word), _mm256_srli_epi64(bit, 6));
       _mm256_store_si256(reinterpret_cast<__m256i*>(mask),
                          _mm256_sllv_epi64(one, _mm256_and_si256(bit, low6)));
-      for (int l = 0; l < kLanes; ++l) {
+      for (int l = 0; l < kWidth; ++l) {
         lin[word[l]] |= mask[l];
       }
       const __m256d c1 = _mm256_cmp_pd(tx, ty, _CMP_LT_OQ);
@@ -886,23 +933,121 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch(bool fin
     _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[2]), lz);
     _mm256_store_si256(reinterpret_cast<__m256i*>(L.bit), bit);
   }
-  if (!finish) return;
-  // The scan's last rays: finish them one by one.
-  for (int l = 0; l < kLanes; ++l) {
-    if (L.busy[l] == 0) continue;
-    LocalRay r;
-    for (int i = 0; i < 3; ++i) {
-      r.t[i] = L.t[i][l];
-      r.dt[i] = L.dt[i][l];
-      r.left[i] = L.left[i][l];
-      r.stride[i] = L.stride[i][l];
-    }
-    r.total = L.rem[l];
-    trace_local_resume(r, L.bit[l]);
-    L.busy[l] = 0;
-    L.rem[l] = 0;
-  }
+  if (finish) finish_lanes(kWidth);
 }
+
+#if defined(__GNUC__) && !defined(__clang__)
+// GCC 12's AVX-512 headers trip its own maybe-uninitialized check (_mm512_undefined_* inside
+// the set1 intrinsics); the kernel initialises everything it reads.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+// The same kernel on eight lanes with AVX-512: comparisons give lane masks, and the chosen axis's
+// t, steps left and bit index are updated under them (the same double operations per lane). The
+// lanes' steps left are counted down in a register too, and a lane whose ray ends takes the next
+// queued ray in place (masked broadcasts), so the other seven run on without a store and reload.
+__attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(bool finish) {
+  constexpr int kWidth = 8;
+  const std::uint32_t n = local_queued_;
+  local_queued_ = 0;
+  local_scan_all_ = true;
+  const long long origin_bit = local_origin_bit();
+  LocalLanes& L = *local_lanes_;
+  std::uint32_t next = 0;
+  const __m512d never = _mm512_set1_pd(VoxelRay::kNever);
+  const __m512i one = _mm512_set1_epi64(1);
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i low6 = _mm512_set1_epi64(63);
+  std::uint64_t* const lin = local_masks_;
+  __m512d tx = _mm512_load_pd(L.t[0]);
+  __m512d ty = _mm512_load_pd(L.t[1]);
+  __m512d tz = _mm512_load_pd(L.t[2]);
+  __m512d dx = _mm512_load_pd(L.dt[0]);
+  __m512d dy = _mm512_load_pd(L.dt[1]);
+  __m512d dz = _mm512_load_pd(L.dt[2]);
+  __m512i lx = _mm512_load_si512(L.left[0]);
+  __m512i ly = _mm512_load_si512(L.left[1]);
+  __m512i lz = _mm512_load_si512(L.left[2]);
+  __m512i sx = _mm512_load_si512(L.stride[0]);
+  __m512i sy = _mm512_load_si512(L.stride[1]);
+  __m512i sz = _mm512_load_si512(L.stride[2]);
+  __m512i bit = _mm512_load_si512(L.bit);
+  __m512i rem = _mm512_load_si512(L.rem);
+  // Lanes without a ray (steps left 0) take the next queued rays with steps; the walk runs while
+  // every lane has one. (A loop, not a lambda: a lambda would not get this function's target.)
+  unsigned idle = _mm512_cmpeq_epi64_mask(rem, zero);
+  for (;;) {
+    while (idle != 0) {
+      while (next < n && local_rays_[next].total == 0) ++next;  // only its hit, marked already
+      if (next == n) break;
+      const LocalRay& r = local_rays_[next++];
+      const __mmask8 k = static_cast<__mmask8>(idle & (0u - idle));
+      tx = _mm512_mask_broadcastsd_pd(tx, k, _mm_load_sd(&r.t[0]));
+      ty = _mm512_mask_broadcastsd_pd(ty, k, _mm_load_sd(&r.t[1]));
+      tz = _mm512_mask_broadcastsd_pd(tz, k, _mm_load_sd(&r.t[2]));
+      dx = _mm512_mask_broadcastsd_pd(dx, k, _mm_load_sd(&r.dt[0]));
+      dy = _mm512_mask_broadcastsd_pd(dy, k, _mm_load_sd(&r.dt[1]));
+      dz = _mm512_mask_broadcastsd_pd(dz, k, _mm_load_sd(&r.dt[2]));
+      lx = _mm512_mask_set1_epi64(lx, k, r.left[0]);
+      ly = _mm512_mask_set1_epi64(ly, k, r.left[1]);
+      lz = _mm512_mask_set1_epi64(lz, k, r.left[2]);
+      sx = _mm512_mask_set1_epi64(sx, k, r.stride[0]);
+      sy = _mm512_mask_set1_epi64(sy, k, r.stride[1]);
+      sz = _mm512_mask_set1_epi64(sz, k, r.stride[2]);
+      bit = _mm512_mask_set1_epi64(bit, k, origin_bit);
+      rem = _mm512_mask_set1_epi64(rem, k, r.total);
+      idle &= idle - 1u;
+    }
+    if (idle != 0) break;  // the queue is empty
+    do {
+      alignas(64) std::int64_t word[kWidth];
+      alignas(64) std::uint64_t mask[kWidth];
+      _mm512_store_si512(word, _mm512_srli_epi64(bit, 6));
+      _mm512_store_si512(mask, _mm512_sllv_epi64(one, _mm512_and_si512(bit, low6)));
+      for (int l = 0; l < kWidth; ++l) {
+        lin[word[l]] |= mask[l];
+      }
+      const __mmask8 c1 = _mm512_cmp_pd_mask(tx, ty, _CMP_LT_OQ);
+      const __mmask8 c2 = _mm512_cmp_pd_mask(tx, tz, _CMP_LT_OQ);
+      const __mmask8 c3 = _mm512_cmp_pd_mask(ty, tz, _CMP_LT_OQ);
+      const __mmask8 mx = static_cast<__mmask8>(c1 & c2);
+      const __mmask8 my = static_cast<__mmask8>(~mx & c3);
+      const __mmask8 mz = static_cast<__mmask8>(~(mx | c3));
+      const __m512i stride = _mm512_mask_blend_epi64(mx, _mm512_mask_blend_epi64(my, sz, sy), sx);
+      bit = _mm512_add_epi64(bit, stride);
+      const __m512d ddx = _mm512_mask_mov_pd(dx, _mm512_cmpeq_epi64_mask(lx, one), never);
+      const __m512d ddy = _mm512_mask_mov_pd(dy, _mm512_cmpeq_epi64_mask(ly, one), never);
+      const __m512d ddz = _mm512_mask_mov_pd(dz, _mm512_cmpeq_epi64_mask(lz, one), never);
+      lx = _mm512_mask_sub_epi64(lx, mx, lx, one);
+      ly = _mm512_mask_sub_epi64(ly, my, ly, one);
+      lz = _mm512_mask_sub_epi64(lz, mz, lz, one);
+      tx = _mm512_mask_add_pd(tx, mx, tx, ddx);
+      ty = _mm512_mask_add_pd(ty, my, ty, ddy);
+      tz = _mm512_mask_add_pd(tz, mz, tz, ddz);
+      rem = _mm512_sub_epi64(rem, one);
+      idle = _mm512_cmpeq_epi64_mask(rem, zero);
+    } while (idle == 0);
+  }
+  _mm512_store_pd(L.t[0], tx);
+  _mm512_store_pd(L.t[1], ty);
+  _mm512_store_pd(L.t[2], tz);
+  _mm512_store_pd(L.dt[0], dx);
+  _mm512_store_pd(L.dt[1], dy);
+  _mm512_store_pd(L.dt[2], dz);
+  _mm512_store_si512(L.left[0], lx);
+  _mm512_store_si512(L.left[1], ly);
+  _mm512_store_si512(L.left[2], lz);
+  _mm512_store_si512(L.stride[0], sx);
+  _mm512_store_si512(L.stride[1], sy);
+  _mm512_store_si512(L.stride[2], sz);
+  _mm512_store_si512(L.bit, bit);
+  _mm512_store_si512(L.rem, rem);
+  for (int l = 0; l < kWidth; ++l) L.busy[l] = L.rem[l] != 0 ? 1 : 0;
+  if (finish) finish_lanes(kWidth);
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #else
 void DynamicMap::trace_local_batch(bool /*finish*/) {
   const std::uint32_t n = local_queued_;

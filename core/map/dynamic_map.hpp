@@ -48,9 +48,13 @@ struct MapConfig {
   // Same map either way. Costs 133 bytes per block of the cube of (2 * ceil(h / 8) + 1)^3 blocks,
   // h = ceil(local_range_m / res) + 1 (W1 at 0.1 m, 6 m: 17^3 blocks, 653 KB).
   float local_range_m = 0.0f;
-  // Trace the grid's rays four at a time with AVX2 when the CPU has it (x86-64, GCC/Clang): the
-  // same double operations per lane, so the same map. false = always the scalar loop.
+  // Trace the grid's rays several at a time with SIMD when the CPU has it (x86-64, GCC/Clang):
+  // eight with AVX-512, else four with AVX2; the same double operations per lane, so the same
+  // map. false = always the scalar loop.
   bool local_simd = true;
+  // At most this many lanes (4 or 8; 0 = as many as the CPU has). 8 on a CPU without AVX-512
+  // gives 4; simd_lanes() says what init chose.
+  std::uint32_t local_simd_max_lanes = 0;
 };
 
 // Counters of a map. "Rejected" points are skipped entirely (no voxel touched).
@@ -204,6 +208,8 @@ class DynamicMap final : public OccupancyQuery {
   Status restore_session_counter(std::uint32_t last_session);
 
   MapStats stats() const;
+  // Lanes of the dense grid's SIMD kernel chosen at init (0: the scalar loop, or no grid).
+  int simd_lanes() const { return local_simd_ ? local_simd_lanes_ : 0; }
 
  private:
   struct ScanBlock;  // per-scan scratch of one touched block (miss/hit bit masks)
@@ -235,6 +241,11 @@ class DynamicMap final : public OccupancyQuery {
                    const std::int32_t kb[3], bool hit_end);
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
+  void trace_local_batch4(bool finish);
+  void trace_local_batch8(bool finish);
+  bool refill_lanes(int lanes, std::uint32_t queued, std::uint32_t* next, std::int64_t origin_bit);
+  std::int64_t take_lane_steps(int lanes);
+  void finish_lanes(int lanes);
   void trace_local_resume(LocalRay& r, std::int64_t bit);
   std::int64_t local_origin_bit() const;
   void mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z);
@@ -297,6 +308,7 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;
   bool local_simd_ = false;         // the SIMD kernel is used (config and CPU)
+  int local_simd_lanes_ = 0;        // its width: 4 (AVX2) or 8 (AVX-512)
   bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush scans the whole grid
   LocalRay* local_rays_ = nullptr;  // kLocalBatch queued rays
   LocalLanes* local_lanes_ = nullptr;

@@ -109,6 +109,58 @@ TEST(LocalGrid, SimdAndScalarKernelsGiveIdenticalMapsOnLongRays) {
   run_scans({&scalar, &simd}, 0.05f, 3.0f, 3.5f, 78);
 }
 
+// The four-lane (AVX2) and eight-lane (AVX-512) kernels against the scalar loop, each where the
+// CPU has it: long rays, and scans of a few rays (fewer rays than lanes, lanes idle between
+// batches and at the end of the scan).
+void expect_kernel_matches_scalar(std::uint32_t lanes) {
+  MapConfig c = grid_config(3.0f, 0.05f, false);
+  c.block_capacity = 1 << 14;
+  test::OwnedMap scalar(c);
+  c.local_simd = true;
+  c.local_simd_max_lanes = lanes;
+  test::OwnedMap simd(c);
+  if (simd.map.simd_lanes() != static_cast<int>(lanes)) {
+    GTEST_SKIP() << "this CPU has no " << lanes << "-lane kernel (got " << simd.map.simd_lanes()
+                 << ")";
+  }
+  run_scans({&scalar, &simd}, 0.05f, 3.0f, 3.5f, 80 + static_cast<int>(lanes));
+  Rng rng(90);
+  for (int scan = 0; scan < 40; ++scan) {
+    const Eigen::Vector3f o(rng.uniform(-0.5f, 0.5f), rng.uniform(-0.5f, 0.5f),
+                            rng.uniform(-0.5f, 0.5f));
+    const int count = 1 + scan % 11;
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < count; ++i) {
+      pts.push_back(o + Eigen::Vector3f(rng.uniform(-2.5f, 2.5f), rng.uniform(-2.5f, 2.5f),
+                                        rng.uniform(-2.5f, 2.5f)));
+    }
+    // Exact ties: with x = y at the origin and dx = dy, every x crossing is also a y crossing
+    // (the same doubles), and the kernels must break the tie as VoxelRay does (y first). Enough
+    // rays that the SIMD lanes are full (a scan's last rays finish in the scalar loop).
+    const Eigen::Vector3f od(o.x(), o.x(), o.z());
+    std::vector<Eigen::Vector3f> diagonal;
+    for (int i = 0; i < 48; ++i) {
+      const float d = rng.uniform(-2.5f, 2.5f);
+      diagonal.push_back(od + Eigen::Vector3f(d, i % 2 == 0 ? d : -d, rng.uniform(-1.0f, 1.0f)));
+    }
+    ASSERT_EQ(scalar.map.insert_scan(od, diagonal.data(), diagonal.size(), 3.0f), Status::kOk);
+    ASSERT_EQ(simd.map.insert_scan(od, diagonal.data(), diagonal.size(), 3.0f), Status::kOk);
+    ASSERT_EQ(scalar.map.insert_scan(o, pts.data(), pts.size(), 3.0f), Status::kOk);
+    ASSERT_EQ(simd.map.insert_scan(o, pts.data(), pts.size(), 3.0f), Status::kOk);
+  }
+  EXPECT_EQ(snapshot(simd.map), snapshot(scalar.map));
+}
+
+TEST(LocalGrid, FourLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_scalar(4); }
+
+TEST(LocalGrid, EightLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_scalar(8); }
+
+TEST(LocalGrid, LaneCountsOtherThanFourOrEightAreRejected) {
+  MapConfig c = grid_config(3.0f);
+  c.local_simd_max_lanes = 6;
+  EXPECT_EQ(DynamicMap::required_bytes(c), 0u);
+}
+
 TEST(LocalGrid, RaysBeyondTheGridTakeTheHashedPathWithTheSameResult) {
   test::OwnedMap hashed(grid_config(0.0f, 0.05f));
   test::OwnedMap split(grid_config(0.6f, 0.05f));  // most rays reach past 0.6 m
@@ -261,8 +313,8 @@ TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap dense(grid_config(2.0f));
   // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, the
   // flush's row of 7 blocks' miss words (448 bytes), and the SIMD kernel's queue of 64 rays of
-  // 104 bytes and its 4 lanes (480 bytes).
-  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 480u;
+  // 104 bytes and its 8 lanes (960 bytes, the first 4 for AVX2).
+  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 960u;
   EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
