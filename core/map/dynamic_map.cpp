@@ -766,6 +766,80 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
   if (++local_queued_ == kLocalBatch) trace_local_batch(false);
 }
 
+#if defined(REVISIT_MAP_AVX2)
+// queue_local for four points whose rays are not cut and fit the grid (length in (0, limit]): the
+// same float length and the same double expressions per lane, so the same queued rays. Returns
+// the lanes queued; the others are left to the general path.
+__attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[3],
+                                                                  const double a[3],
+                                                                  const std::int32_t ka[3],
+                                                                  const float* px, const float* py,
+                                                                  const float* pz, float limit) {
+  const __m128 dx = _mm_sub_ps(_mm_load_ps(px), _mm_set1_ps(o[0]));
+  const __m128 dy = _mm_sub_ps(_mm_load_ps(py), _mm_set1_ps(o[1]));
+  const __m128 dz = _mm_sub_ps(_mm_load_ps(pz), _mm_set1_ps(o[2]));
+  const __m128 dist = _mm_sqrt_ps(
+      _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
+  const __m128 direct = _mm_and_ps(_mm_cmp_ps(dist, _mm_setzero_ps(), _CMP_GT_OQ),
+                                   _mm_cmp_ps(dist, _mm_set1_ps(limit), _CMP_LE_OQ));
+  const unsigned lanes = static_cast<unsigned>(_mm_movemask_ps(direct));
+  if (lanes == 0) return 0;
+  const float* const p[3] = {px, py, pz};
+  const std::int64_t g = local_edge_;
+  const std::int64_t unit[3] = {1, g, g * g};
+  alignas(32) double t[3][4], dt[3][4];
+  alignas(32) std::int64_t left[3][4], stride[3][4];
+  alignas(16) std::int32_t kb[3][4];
+  const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
+  const __m256d neg_zero = _mm256_set1_pd(-0.0);
+  for (int i = 0; i < 3; ++i) {
+    const __m256d b = _mm256_mul_pd(_mm256_cvtps_pd(_mm_load_ps(p[i])), _mm256_set1_pd(inv_res_));
+    const __m128i k = _mm256_cvttpd_epi32(_mm256_floor_pd(b));
+    _mm_store_si128(reinterpret_cast<__m128i*>(kb[i]), k);
+    const __m256i diff = _mm256_sub_epi64(_mm256_cvtepi32_epi64(k), _mm256_set1_epi64x(ka[i]));
+    const __m256i pos = _mm256_cmpgt_epi64(diff, _mm256_setzero_si256());
+    const __m256i neg = _mm256_cmpgt_epi64(_mm256_setzero_si256(), diff);
+    const __m256d posd = _mm256_castsi256_pd(pos);
+    const __m256d negd = _mm256_castsi256_pd(neg);
+    // |kb - ka|, and the stride with the step's sign.
+    const __m256i absdiff = _mm256_sub_epi64(_mm256_xor_si256(diff, neg), neg);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(left[i]), absdiff);
+    const __m256i u = _mm256_set1_epi64x(unit[i]);
+    _mm256_store_si256(
+        reinterpret_cast<__m256i*>(stride[i]),
+        _mm256_or_si256(_mm256_and_si256(pos, u),
+                        _mm256_and_si256(neg, _mm256_sub_epi64(_mm256_setzero_si256(), u))));
+    // VoxelRay::init: going up dt = 1 / d, t = (ka + 1 - a) / d; going down dt = -1 / d,
+    // t = (a - ka) / -d (a negation of the quotient: IEEE division is sign-symmetric).
+    const __m256d d = _mm256_sub_pd(b, _mm256_set1_pd(a[i]));
+    const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), d);
+    const __m256d up = _mm256_div_pd(_mm256_set1_pd(local_up_[i]), d);
+    const __m256d down = _mm256_xor_pd(_mm256_div_pd(_mm256_set1_pd(local_down_[i]), d), neg_zero);
+    const __m256d dt_i =
+        _mm256_or_pd(_mm256_and_pd(posd, inv), _mm256_and_pd(negd, _mm256_xor_pd(inv, neg_zero)));
+    _mm256_store_pd(dt[i], dt_i);
+    _mm256_store_pd(t[i], _mm256_blendv_pd(_mm256_blendv_pd(never, down, negd), up, posd));
+  }
+  const std::int64_t lo[3] = {8 * static_cast<std::int64_t>(local_lo_[0]),
+                              8 * static_cast<std::int64_t>(local_lo_[1]),
+                              8 * static_cast<std::int64_t>(local_lo_[2])};
+  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
+    const int l = __builtin_ctz(rest);
+    LocalRay& r = local_rays_[local_queued_];
+    for (int i = 0; i < 3; ++i) {
+      r.t[i] = t[i][l];
+      r.dt[i] = dt[i][l];
+      r.left[i] = left[i][l];
+      r.stride[i] = stride[i][l];
+    }
+    r.total = left[0][l] + left[1][l] + left[2][l];
+    mark_local_hit(kb[0][l] - lo[0], kb[1][l] - lo[1], kb[2][l] - lo[2]);
+    if (++local_queued_ == kLocalBatch) trace_local_batch(false);
+  }
+  return lanes;
+}
+#endif
+
 // VoxelRay's stepping from a queued ray's state at the voxel of miss-bitmap bit `bit` to its
 // end, one voxel at a time (the rays the SIMD kernel has no lane for, or every ray without it).
 void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t bit) {
@@ -1248,7 +1322,8 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   const float direct_limit = max_range_m < FLT_MAX ? max_range_m : FLT_MAX;
   std::uint64_t inserted = 0;
   std::uint64_t local_rays = 0;
-  for (std::size_t i = 0; i < count; ++i) {
+  // One point by the general path (any point: cut, rejected, outside the grid).
+  auto integrate_one = [&](std::size_t i) {
     const Eigen::Vector3f p = point_at(i);
     // Same float arithmetic as OctoMap's computeUpdate, so the cut at max range matches it.
     const float dx = p.x() - origin.x();
@@ -1261,11 +1336,11 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     if (!direct) {
       if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
         ++counters_.rejected_non_finite;
-        continue;
+        return;
       }
       if (dx == 0.0f && dy == 0.0f && dz == 0.0f) {
         ++counters_.rejected_zero_length;
-        continue;
+        return;
       }
       if (!(dist <= max_range_m)) {
         if (std::isfinite(dist)) {
@@ -1305,15 +1380,40 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
       }
       ++local_rays;
       ++inserted;
-      continue;
+      return;
     }
     if (!scaled_to_key(b[0], kb[0]) || !scaled_to_key(b[1], kb[1]) || !scaled_to_key(b[2], kb[2])) {
       ++counters_.rejected_out_of_extent;
-      continue;
+      return;
     }
     trace_ray(a, b, ka, kb, hit);
     ++inserted;
+  };
+  std::size_t i = 0;
+#if defined(REVISIT_MAP_AVX2)
+  if (local_simd_ && uncut_fit) {
+    // Four points at a time: the rays with a direct length are queued by the SIMD set-up, the
+    // others take the general path (the queue's order does not change the kernel's result).
+    const float o[3] = {origin.x(), origin.y(), origin.z()};
+    alignas(16) float px[4], py[4], pz[4];
+    for (; i + 4 <= count; i += 4) {
+      for (int l = 0; l < 4; ++l) {
+        const Eigen::Vector3f p = point_at(i + static_cast<std::size_t>(l));
+        px[l] = p.x();
+        py[l] = p.y();
+        pz[l] = p.z();
+      }
+      const unsigned queued = queue_local4(o, a, ka, px, py, pz, direct_limit);
+      const unsigned n_queued = static_cast<unsigned>(__builtin_popcount(queued));
+      local_rays += n_queued;
+      inserted += n_queued;
+      for (unsigned l = 0; l < 4; ++l) {
+        if (((queued >> l) & 1u) == 0) integrate_one(i + l);
+      }
+    }
   }
+#endif
+  for (; i < count; ++i) integrate_one(i);
   if (local) {
     if (local_simd_) trace_local_batch(true);
     flush_local();
