@@ -865,41 +865,6 @@ std::int64_t DynamicMap::local_origin_bit() const {
 }
 
 #if defined(REVISIT_MAP_AVX2)
-// Gives every idle lane of the first `lanes` the next queued ray with steps (a ray keeps its lane
-// until it is done). Returns false when the queue ran out before every lane was busy.
-bool DynamicMap::refill_lanes(int lanes, std::uint32_t queued, std::uint32_t* next,
-                              std::int64_t origin_bit) {
-  LocalLanes& L = *local_lanes_;
-  int busy = 0;
-  for (int l = 0; l < lanes; ++l) {
-    if (L.busy[l] != 0 && L.rem[l] == 0) L.busy[l] = 0;
-    while (L.busy[l] == 0 && *next < queued) {
-      const LocalRay& r = local_rays_[(*next)++];
-      if (r.total == 0) continue;  // no step: only its hit, marked already
-      for (int i = 0; i < 3; ++i) {
-        L.t[i][l] = r.t[i];
-        L.dt[i][l] = r.dt[i];
-        L.left[i][l] = r.left[i];
-        L.stride[i][l] = r.stride[i];
-      }
-      L.bit[l] = origin_bit;
-      L.rem[l] = r.total;
-      L.busy[l] = 1;
-    }
-    busy += L.busy[l] != 0 ? 1 : 0;
-  }
-  return busy == lanes;
-}
-
-// Steps every lane by the fewest steps any of them has left; returns that count.
-std::int64_t DynamicMap::take_lane_steps(int lanes) {
-  LocalLanes& L = *local_lanes_;
-  std::int64_t steps = L.rem[0];
-  for (int l = 1; l < lanes; ++l) steps = L.rem[l] < steps ? L.rem[l] : steps;
-  for (int l = 0; l < lanes; ++l) L.rem[l] -= steps;
-  return steps;
-}
-
 // The scan's last rays: finish them one by one.
 void DynamicMap::finish_lanes(int lanes) {
   LocalLanes& L = *local_lanes_;
@@ -931,37 +896,67 @@ void DynamicMap::trace_local_batch(bool finish) {
 // tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go the same
 // way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step + kNever
 // instead, which leaves exactly kNever as VoxelRay's exhausted axis. The branch-free choice is
-// what pays: the scalar loop's time is in mispredicted axis choices. A lane whose ray is done
-// takes the next queued ray; lanes keep their rays across batches, and `finish` (end of the
-// scan) completes the last ones one by one.
-__attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch4(bool finish) {
+// what pays: the scalar loop's time is in mispredicted axis choices. Steps left are counted down
+// in a register, and a lane whose ray ends takes the next queued ray in place (a broadcast
+// blended into that lane), so the other lanes run on without a store and reload. Lanes keep
+// their rays across batches; `finish` (end of the scan) completes the last ones one by one.
+__attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(bool finish) {
   constexpr int kWidth = 4;
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
-  const std::int64_t origin_bit = local_origin_bit();
+  const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
   const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256i one = _mm256_set1_epi64x(1);
+  const __m256i zero = _mm256_setzero_si256();
   const __m256i low6 = _mm256_set1_epi64x(63);
   std::uint64_t* const lin = local_masks_;
-  while (refill_lanes(kWidth, n, &next, origin_bit)) {
-    const std::int64_t steps = take_lane_steps(kWidth);
-    __m256d tx = _mm256_load_pd(L.t[0]);
-    __m256d ty = _mm256_load_pd(L.t[1]);
-    __m256d tz = _mm256_load_pd(L.t[2]);
-    const __m256d dx = _mm256_load_pd(L.dt[0]);
-    const __m256d dy = _mm256_load_pd(L.dt[1]);
-    const __m256d dz = _mm256_load_pd(L.dt[2]);
-    __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[0]));
-    __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[1]));
-    __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[2]));
-    const __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[0]));
-    const __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[1]));
-    const __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[2]));
-    __m256i bit = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.bit));
-    for (std::int64_t s = 0; s < steps; ++s) {
+  __m256d tx = _mm256_load_pd(L.t[0]);
+  __m256d ty = _mm256_load_pd(L.t[1]);
+  __m256d tz = _mm256_load_pd(L.t[2]);
+  __m256d dx = _mm256_load_pd(L.dt[0]);
+  __m256d dy = _mm256_load_pd(L.dt[1]);
+  __m256d dz = _mm256_load_pd(L.dt[2]);
+  __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[0]));
+  __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[1]));
+  __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[2]));
+  __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[0]));
+  __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[1]));
+  __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[2]));
+  __m256i bit = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.bit));
+  __m256i rem = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.rem));
+  unsigned idle =
+      static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(rem, zero))));
+  for (;;) {
+    // Idle lanes (steps left 0) take the next queued rays with steps; the walk runs while every
+    // lane has one.
+    while (idle != 0) {
+      while (next < n && local_rays_[next].total == 0) ++next;  // only its hit, marked already
+      if (next == n) break;
+      const LocalRay& r = local_rays_[next++];
+      const int l = __builtin_ctz(idle);
+      const __m256i lane = _mm256_cmpeq_epi64(_mm256_set_epi64x(3, 2, 1, 0), _mm256_set1_epi64x(l));
+      const __m256d laned = _mm256_castsi256_pd(lane);
+      tx = _mm256_blendv_pd(tx, _mm256_broadcast_sd(&r.t[0]), laned);
+      ty = _mm256_blendv_pd(ty, _mm256_broadcast_sd(&r.t[1]), laned);
+      tz = _mm256_blendv_pd(tz, _mm256_broadcast_sd(&r.t[2]), laned);
+      dx = _mm256_blendv_pd(dx, _mm256_broadcast_sd(&r.dt[0]), laned);
+      dy = _mm256_blendv_pd(dy, _mm256_broadcast_sd(&r.dt[1]), laned);
+      dz = _mm256_blendv_pd(dz, _mm256_broadcast_sd(&r.dt[2]), laned);
+      lx = _mm256_blendv_epi8(lx, _mm256_set1_epi64x(r.left[0]), lane);
+      ly = _mm256_blendv_epi8(ly, _mm256_set1_epi64x(r.left[1]), lane);
+      lz = _mm256_blendv_epi8(lz, _mm256_set1_epi64x(r.left[2]), lane);
+      sx = _mm256_blendv_epi8(sx, _mm256_set1_epi64x(r.stride[0]), lane);
+      sy = _mm256_blendv_epi8(sy, _mm256_set1_epi64x(r.stride[1]), lane);
+      sz = _mm256_blendv_epi8(sz, _mm256_set1_epi64x(r.stride[2]), lane);
+      bit = _mm256_blendv_epi8(bit, _mm256_set1_epi64x(origin_bit), lane);
+      rem = _mm256_blendv_epi8(rem, _mm256_set1_epi64x(r.total), lane);
+      idle &= idle - 1u;
+    }
+    if (idle != 0) break;  // the queue is empty
+    do {
       // Mark the current voxels: word bit / 64, bit bit % 64 of the linear miss bitmap.
       alignas(32) std::int64_t word[kWidth];
       alignas(32) std::uint64_t mask[kWidth];
@@ -998,15 +993,26 @@ __attribute__((target("avx2,bmi2"))) void DynamicMap::trace_local_batch4(bool fi
       tx = _mm256_add_pd(tx, _mm256_and_pd(mx, ddx));
       ty = _mm256_add_pd(ty, _mm256_and_pd(my, ddy));
       tz = _mm256_add_pd(tz, _mm256_and_pd(mz, ddz));
-    }
-    _mm256_store_pd(L.t[0], tx);
-    _mm256_store_pd(L.t[1], ty);
-    _mm256_store_pd(L.t[2], tz);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[0]), lx);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[1]), ly);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[2]), lz);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(L.bit), bit);
+      rem = _mm256_sub_epi64(rem, one);
+      idle = static_cast<unsigned>(
+          _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(rem, zero))));
+    } while (idle == 0);
   }
+  _mm256_store_pd(L.t[0], tx);
+  _mm256_store_pd(L.t[1], ty);
+  _mm256_store_pd(L.t[2], tz);
+  _mm256_store_pd(L.dt[0], dx);
+  _mm256_store_pd(L.dt[1], dy);
+  _mm256_store_pd(L.dt[2], dz);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[0]), lx);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[1]), ly);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[2]), lz);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[0]), sx);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[1]), sy);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[2]), sz);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.bit), bit);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.rem), rem);
+  for (int l = 0; l < kWidth; ++l) L.busy[l] = L.rem[l] != 0 ? 1 : 0;
   if (finish) finish_lanes(kWidth);
 }
 

@@ -245,8 +245,6 @@ class DynamicMap final : public OccupancyQuery {
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);
   void trace_local_batch8(bool finish);
-  bool refill_lanes(int lanes, std::uint32_t queued, std::uint32_t* next, std::int64_t origin_bit);
-  std::int64_t take_lane_steps(int lanes);
   void finish_lanes(int lanes);
   void trace_local_resume(LocalRay& r, std::int64_t bit);
   std::int64_t local_origin_bit() const;
