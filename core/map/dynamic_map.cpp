@@ -547,6 +547,7 @@ bool DynamicMap::begin_local_scan(const double a[3], const std::int32_t ka[3]) {
     local_to_neg_[i] = l + 1;
   }
   local_lz_ = static_cast<std::uint32_t>(ka[2] & 7);
+  for (int i = 0; i < 3; ++i) local_box_lo_[i] = local_box_hi_[i] = ka[i];
   local_m0_ = std::uint64_t{1} << ((ka[0] & 7) + 8 * (ka[1] & 7));
   const std::uint32_t c = static_cast<std::uint32_t>(local_half_blocks_);
   local_origin_ = c + local_dim_ * (c + local_dim_ * c);
@@ -758,6 +759,10 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
     }
     r.total += r.left[i];
   }
+  for (int i = 0; i < 3; ++i) {
+    local_box_lo_[i] = kb[i] < local_box_lo_[i] ? kb[i] : local_box_lo_[i];
+    local_box_hi_[i] = kb[i] > local_box_hi_[i] ? kb[i] : local_box_hi_[i];
+  }
   if (hit_end) {
     mark_local_hit(kb[0] - 8 * static_cast<std::int64_t>(local_lo_[0]),
                    kb[1] - 8 * static_cast<std::int64_t>(local_lo_[1]),
@@ -833,6 +838,10 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
       r.stride[i] = stride[i][l];
     }
     r.total = left[0][l] + left[1][l] + left[2][l];
+    for (int i = 0; i < 3; ++i) {
+      local_box_lo_[i] = kb[i][l] < local_box_lo_[i] ? kb[i][l] : local_box_lo_[i];
+      local_box_hi_[i] = kb[i][l] > local_box_hi_[i] ? kb[i][l] : local_box_hi_[i];
+    }
     mark_local_hit(kb[0][l] - lo[0], kb[1][l] - lo[1], kb[2][l] - lo[2]);
     if (++local_queued_ == kLocalBatch) trace_local_batch(false);
   }
@@ -1184,8 +1193,13 @@ void DynamicMap::flush_local() {
     auto row_touched = [&](std::uint64_t bx) {
       return ((touched[bx >> 6] >> (bx & 63)) & 1u) != 0;
     };
-    for (std::uint32_t bz = 0; bz < dim; ++bz) {
-      for (std::uint32_t by = 0; by < dim; ++by) {
+    // Only the rows of blocks the scan's rays can have reached.
+    const std::uint32_t by_lo = static_cast<std::uint32_t>((local_box_lo_[1] >> 3) - local_lo_[1]);
+    const std::uint32_t by_hi = static_cast<std::uint32_t>((local_box_hi_[1] >> 3) - local_lo_[1]);
+    const std::uint32_t bz_lo = static_cast<std::uint32_t>((local_box_lo_[2] >> 3) - local_lo_[2]);
+    const std::uint32_t bz_hi = static_cast<std::uint32_t>((local_box_hi_[2] >> 3) - local_lo_[2]);
+    for (std::uint32_t bz = bz_lo; bz <= bz_hi; ++bz) {
+      for (std::uint32_t by = by_lo; by <= by_hi; ++by) {
         for (std::uint64_t z = 0; z < 8; ++z) {
           const std::uint64_t first = g * (8 * by + g * (8 * bz + z));
           const std::uint64_t end = first + 8 * g;

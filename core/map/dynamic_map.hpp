@@ -304,6 +304,10 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t local_to_pos_[3] = {0, 0, 0};
   std::uint32_t local_to_neg_[3] = {0, 0, 0};
   std::uint32_t local_lz_ = 0;
+  // Per scan: the box of the queued rays' end voxels and the origin's (keys); their voxels lie in
+  // it, so the flush reads only its rows of the bitmap.
+  std::int32_t local_box_lo_[3] = {0, 0, 0};
+  std::int32_t local_box_hi_[3] = {0, 0, 0};
   std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;
