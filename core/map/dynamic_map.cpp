@@ -46,9 +46,8 @@ struct DynamicMap::LocalLanes {
   double dt[3][kLaneCount];
   std::int64_t left[3][kLaneCount];
   std::int64_t stride[3][kLaneCount];
-  std::int64_t bit[kLaneCount];   // the current voxel's bit index in the miss bitmap
-  std::int64_t rem[kLaneCount];   // steps left
-  std::int64_t busy[kLaneCount];  // a ray is in the lane
+  std::int64_t bit[kLaneCount];  // the current voxel's bit index in the miss bitmap
+  std::int64_t rem[kLaneCount];  // steps left (0: no ray in the lane)
 };
 
 namespace {
@@ -56,7 +55,7 @@ namespace {
 constexpr std::uint32_t kLocalBatch = 64;
 constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr int kLanes = kLaneCount;
-constexpr std::size_t kLocalLanesBytes = 15 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
+constexpr std::size_t kLocalLanesBytes = 14 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
 constexpr std::uint32_t kNone = BlockIndex::kNone;
 constexpr std::uint32_t kMaxSession = 0xFFFFu;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
@@ -235,7 +234,6 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
     static_assert(sizeof(LocalLanes) == kLocalLanesBytes, "the lanes are part of the layout");
     for (int lane = 0; lane < kLanes; ++lane) {
       local_lanes_->rem[lane] = 0;
-      local_lanes_->busy[lane] = 0;
     }
   }
 #if defined(REVISIT_MAP_AVX2)
@@ -874,11 +872,28 @@ std::int64_t DynamicMap::local_origin_bit() const {
 }
 
 #if defined(REVISIT_MAP_AVX2)
+// Empties the queue for a kernel: returns how many rays it holds (the flush then reads the
+// whole bitmap).
+std::uint32_t DynamicMap::take_queue() {
+  const std::uint32_t n = local_queued_;
+  local_queued_ = 0;
+  local_scan_all_ = true;
+  return n;
+}
+
+// The next of the first n queued rays from *next on that has a step (the others only had their
+// hit, marked already), or nullptr.
+const DynamicMap::LocalRay* DynamicMap::next_ray_with_steps(std::uint32_t* next,
+                                                            std::uint32_t n) const {
+  while (*next < n && local_rays_[*next].total == 0) ++*next;
+  return *next < n ? &local_rays_[(*next)++] : nullptr;
+}
+
 // The scan's last rays: finish them one by one.
 void DynamicMap::finish_lanes(int lanes) {
   LocalLanes& L = *local_lanes_;
   for (int l = 0; l < lanes; ++l) {
-    if (L.busy[l] == 0) continue;
+    if (L.rem[l] == 0) continue;
     LocalRay r;
     for (int i = 0; i < 3; ++i) {
       r.t[i] = L.t[i][l];
@@ -888,7 +903,6 @@ void DynamicMap::finish_lanes(int lanes) {
     }
     r.total = L.rem[l];
     trace_local_resume(r, L.bit[l]);
-    L.busy[l] = 0;
     L.rem[l] = 0;
   }
 }
@@ -911,9 +925,7 @@ void DynamicMap::trace_local_batch(bool finish) {
 // their rays across batches; `finish` (end of the scan) completes the last ones one by one.
 __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(bool finish) {
   constexpr int kWidth = 4;
-  const std::uint32_t n = local_queued_;
-  local_queued_ = 0;
-  local_scan_all_ = true;
+  const std::uint32_t n = take_queue();
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
@@ -942,9 +954,9 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
     // Idle lanes (steps left 0) take the next queued rays with steps; the walk runs while every
     // lane has one.
     while (idle != 0) {
-      while (next < n && local_rays_[next].total == 0) ++next;  // only its hit, marked already
-      if (next == n) break;
-      const LocalRay& r = local_rays_[next++];
+      const LocalRay* const ray = next_ray_with_steps(&next, n);
+      if (ray == nullptr) break;
+      const LocalRay& r = *ray;
       const int l = __builtin_ctz(idle);
       const __m256i lane = _mm256_cmpeq_epi64(_mm256_set_epi64x(3, 2, 1, 0), _mm256_set1_epi64x(l));
       const __m256d laned = _mm256_castsi256_pd(lane);
@@ -1021,7 +1033,6 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[2]), sz);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.bit), bit);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.rem), rem);
-  for (int l = 0; l < kWidth; ++l) L.busy[l] = L.rem[l] != 0 ? 1 : 0;
   if (finish) finish_lanes(kWidth);
 }
 
@@ -1037,9 +1048,7 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
 // queued ray in place (masked broadcasts), so the other seven run on without a store and reload.
 __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(bool finish) {
   constexpr int kWidth = 8;
-  const std::uint32_t n = local_queued_;
-  local_queued_ = 0;
-  local_scan_all_ = true;
+  const std::uint32_t n = take_queue();
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
@@ -1067,9 +1076,9 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(
   unsigned idle = _mm512_cmpeq_epi64_mask(rem, zero);
   for (;;) {
     while (idle != 0) {
-      while (next < n && local_rays_[next].total == 0) ++next;  // only its hit, marked already
-      if (next == n) break;
-      const LocalRay& r = local_rays_[next++];
+      const LocalRay* const ray = next_ray_with_steps(&next, n);
+      if (ray == nullptr) break;
+      const LocalRay& r = *ray;
       const __mmask8 k = static_cast<__mmask8>(idle & (0u - idle));
       tx = _mm512_mask_broadcastsd_pd(tx, k, _mm_load_sd(&r.t[0]));
       ty = _mm512_mask_broadcastsd_pd(ty, k, _mm_load_sd(&r.t[1]));
@@ -1131,7 +1140,6 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(
   _mm512_store_si512(L.stride[2], sz);
   _mm512_store_si512(L.bit, bit);
   _mm512_store_si512(L.rem, rem);
-  for (int l = 0; l < kWidth; ++l) L.busy[l] = L.rem[l] != 0 ? 1 : 0;
   if (finish) finish_lanes(kWidth);
 }
 #if defined(__GNUC__) && !defined(__clang__)

@@ -246,6 +246,8 @@ class DynamicMap final : public OccupancyQuery {
   void trace_local_batch4(bool finish);
   void trace_local_batch8(bool finish);
   void finish_lanes(int lanes);
+  std::uint32_t take_queue();
+  const LocalRay* next_ray_with_steps(std::uint32_t* next, std::uint32_t n) const;
   void trace_local_resume(LocalRay& r, std::int64_t bit);
   std::int64_t local_origin_bit() const;
   void mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z);

@@ -313,8 +313,8 @@ TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap dense(grid_config(2.0f));
   // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, the
   // flush's row of 7 blocks' miss words (448 bytes), and the SIMD kernel's queue of 64 rays of
-  // 104 bytes and its 8 lanes (960 bytes, the first 4 for AVX2).
-  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 960u;
+  // 104 bytes and its 8 lanes (896 bytes, the first 4 for AVX2).
+  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 896u;
   EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
