@@ -238,7 +238,7 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   }
 #if defined(REVISIT_MAP_AVX2)
   local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2") &&
-                __builtin_cpu_supports("bmi2");
+                __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
   local_simd_lanes_ = config.local_simd_max_lanes != 4 && __builtin_cpu_supports("avx512f") ? 8 : 4;
 #else
   local_simd_ = false;

@@ -315,7 +315,7 @@ class DynamicMap final : public OccupancyQuery {
   bool local_active_ = false;
   bool local_simd_ = false;         // the SIMD kernel is used (config and CPU)
   int local_simd_lanes_ = 0;        // its width: 4 (AVX2) or 8 (AVX-512)
-  bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush scans the whole grid
+  bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush reads the bitmap
   LocalRay* local_rays_ = nullptr;  // kLocalBatch queued rays
   LocalLanes* local_lanes_ = nullptr;
   std::uint32_t local_queued_ = 0;
