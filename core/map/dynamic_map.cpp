@@ -757,6 +757,12 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
     }
     r.total += r.left[i];
   }
+  commit_local_ray(kb, hit_end);
+}
+
+// The ray just written at the queue's end (end voxel kb) joins the queue: the scan's box grows
+// to its end voxel, its hit is marked, and a full queue is traced.
+inline void DynamicMap::commit_local_ray(const std::int32_t kb[3], bool hit_end) {
   for (int i = 0; i < 3; ++i) {
     local_box_lo_[i] = kb[i] < local_box_lo_[i] ? kb[i] : local_box_lo_[i];
     local_box_hi_[i] = kb[i] > local_box_hi_[i] ? kb[i] : local_box_hi_[i];
@@ -823,9 +829,6 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
     _mm256_store_pd(dt[i], dt_i);
     _mm256_store_pd(t[i], _mm256_blendv_pd(_mm256_blendv_pd(never, down, negd), up, posd));
   }
-  const std::int64_t lo[3] = {8 * static_cast<std::int64_t>(local_lo_[0]),
-                              8 * static_cast<std::int64_t>(local_lo_[1]),
-                              8 * static_cast<std::int64_t>(local_lo_[2])};
   for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
     const int l = __builtin_ctz(rest);
     LocalRay& r = local_rays_[local_queued_];
@@ -836,12 +839,8 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
       r.stride[i] = stride[i][l];
     }
     r.total = left[0][l] + left[1][l] + left[2][l];
-    for (int i = 0; i < 3; ++i) {
-      local_box_lo_[i] = kb[i][l] < local_box_lo_[i] ? kb[i][l] : local_box_lo_[i];
-      local_box_hi_[i] = kb[i][l] > local_box_hi_[i] ? kb[i][l] : local_box_hi_[i];
-    }
-    mark_local_hit(kb[0][l] - lo[0], kb[1][l] - lo[1], kb[2][l] - lo[2]);
-    if (++local_queued_ == kLocalBatch) trace_local_batch(false);
+    const std::int32_t end[3] = {kb[0][l], kb[1][l], kb[2][l]};
+    commit_local_ray(end, true);
   }
   return lanes;
 }
@@ -873,7 +872,7 @@ std::int64_t DynamicMap::local_origin_bit() const {
 
 #if defined(REVISIT_MAP_AVX2)
 // Empties the queue for a kernel: returns how many rays it holds (the flush then reads the
-// whole bitmap).
+// kernel's bitmap).
 std::uint32_t DynamicMap::take_queue() {
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
@@ -1432,11 +1431,13 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
         pz[l] = p.z();
       }
       const unsigned queued = queue_local4(o, a, ka, px, py, pz, direct_limit);
-      const unsigned n_queued = static_cast<unsigned>(__builtin_popcount(queued));
-      local_rays += n_queued;
-      inserted += n_queued;
       for (unsigned l = 0; l < 4; ++l) {
-        if (((queued >> l) & 1u) == 0) integrate_one(i + l);
+        if (((queued >> l) & 1u) != 0) {
+          ++local_rays;
+          ++inserted;
+        } else {
+          integrate_one(i + l);
+        }
       }
     }
   }

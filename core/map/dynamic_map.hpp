@@ -239,6 +239,7 @@ class DynamicMap final : public OccupancyQuery {
   struct LocalRay;  // one ray queued for the SIMD kernel
   void queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
                    const std::int32_t kb[3], bool hit_end);
+  void commit_local_ray(const std::int32_t kb[3], bool hit_end);
   unsigned queue_local4(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
   struct LocalLanes;  // the SIMD kernel's lanes
