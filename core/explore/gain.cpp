@@ -193,13 +193,14 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
     sigma[d] =
         1.0f / (1.0f + std::exp(-config.sigmoid_a * (static_cast<float>(d) - config.sigmoid_b)));
   }
-  for (std::uint32_t n = 0; n < 130; ++n) recip_[n] = 1.0f / static_cast<float>(n + 2u);
+  for (std::uint32_t n = 0; n < map::kCounterTableSize; ++n)
+    recip_[n] = 1.0f / static_cast<float>(n + 2u);
   static_assert(sizeof(revisit_term_) == sizeof(float) * kSigmaEntries, "one per sigma entry");
   for (std::uint32_t d = 0; d < kSigmaEntries; ++d) {
     revisit_term_[d] = config.revisit_on ? config.w_revisit * sigma[d] : 0.0f;
   }
   unknown_term_ = config.unknown_on ? config.w_unknown : 0.0f;
-  for (std::uint32_t n = 0; n <= map::kCounterMax; ++n) {
+  for (std::uint32_t n = 0; n < map::kCounterTableSize; ++n) {
     free_dyn_factor_[n] = config.w_dynamic * phi_ * static_cast<float>(n + 1u);
     occ_dyn_factor_[n] = config.w_dynamic * static_cast<float>(n + 1u);
   }
@@ -357,7 +358,7 @@ __attribute__((noinline)) const map::Voxel* GainEvaluator::fill_block(
   e->checked = false;
   if (config_.dynamic_once_per_block && e->voxels != nullptr && open_session_ != 0u) {
     for (std::uint32_t i = 0; i < map::kBlockVoxels && !e->checked; ++i) {
-      e->checked = e->voxels[i].last_session == open_session_;
+      e->checked = map::last_session(e->voxels[i]) == open_session_;
     }
   }
   ++stats_.block_lookups;
@@ -509,24 +510,24 @@ struct GainEvaluator::GridWalker {
 inline bool GainEvaluator::voxel_terms(const map::Voxel& v, bool dynamic_here, float* now,
                                        float* dyn) const {
   *dyn = 0.0f;
-  if (v.log_odds == map::kUnknownLogOdds) {
+  if (v.occupancy == map::kUnknownOccupancy) {
     *now = unknown_term_;
     return false;
   }
-  const bool occupied = v.log_odds >= 0;
+  const bool occupied = v.occupancy >= 0;
   float term = 0.0f;
-  if (v.last_session != open_stamp_) {  // not yet seen in the open session
-    const std::uint32_t since = current_session_ - v.last_session;
+  const std::uint32_t seen = map::last_session(v);
+  if (seen != open_stamp_) {  // not yet seen in the open session
+    const std::uint32_t since = current_session_ - seen;
     term = revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
     if (dynamic_here) {
-      const std::uint32_t mk = v.markov;
-      const std::uint32_t fo = (mk >> map::kShiftFo) & map::kCounterMask;
-      const std::uint32_t of = (mk >> map::kShiftOf) & map::kCounterMask;
+      const std::uint32_t fo = map::n_fo(v);
+      const std::uint32_t of = map::n_of(v);
       if (fo + of >= config_.dynamic_min_changes) {
         if (occupied) {
-          term += occ_dyn_factor_[of] * recip_[(mk >> map::kShiftOcc) & map::kCounterMask];
+          term += occ_dyn_factor_[of] * recip_[map::n_occ(v)];
         } else {
-          *dyn = free_dyn_factor_[fo] * recip_[(mk >> map::kShiftFree) & map::kCounterMask];
+          *dyn = free_dyn_factor_[fo] * recip_[map::n_free(v)];
         }
       }
     }

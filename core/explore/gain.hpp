@@ -164,14 +164,14 @@ class GainEvaluator {
   std::int32_t near_half_z_ = 0;
   std::size_t near_bytes_ = 0;
   float near_radius_m_ = 0.0f;
-  float* sigma_table_ = nullptr;  // kSigmaEntries
-  float recip_[130] = {};         // 1 / (n + 2) for counters n in [0, 127]
+  float* sigma_table_ = nullptr;              // kSigmaEntries
+  float recip_[map::kCounterTableSize] = {};  // 1 / (n + 2) for every counter value n
   // The per-voxel factors that only depend on the config, multiplied once at init (the same
   // products the terms would form per voxel): wγ·σ(Δ), wβ·φ·(n + 1) and wβ·(n + 1).
   float revisit_term_[256] = {};  // kSigmaEntries (zero with the term off)
   float unknown_term_ = 0.0f;     // wα, or zero with the term off
-  float free_dyn_factor_[128] = {};
-  float occ_dyn_factor_[128] = {};
+  float free_dyn_factor_[map::kCounterTableSize] = {};
+  float occ_dyn_factor_[map::kCounterTableSize] = {};
 
   // Per-evaluation state shared by the rays: a direct-mapped cache of block look-ups, valid for
   // one evaluation (generation-stamped; the map may allocate blocks between evaluations).
@@ -197,7 +197,7 @@ class GainEvaluator {
   std::int32_t grid_dim_[3] = {};
   std::int32_t grid_stride_[3] = {};
   std::int32_t grid_origin_index_ = 0;
-  std::uint32_t open_stamp_ = 0x10000u;  // open session, or a value no 16-bit stamp takes
+  std::uint32_t open_stamp_ = 0x10000u;  // open session, or a value no 12-bit stamp takes
   bool hold_blocks_ = false;
   std::uint32_t open_session_ = 0;
   std::uint32_t current_session_ = 0;

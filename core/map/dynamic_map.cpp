@@ -57,7 +57,7 @@ constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr int kLanes = kLaneCount;
 constexpr std::size_t kLocalLanesBytes = 14 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
 constexpr std::uint32_t kNone = BlockIndex::kNone;
-constexpr std::uint32_t kMaxSession = 0xFFFFu;
+constexpr std::uint32_t kMaxSession = kMaxSessionNumber;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
 constexpr std::uint32_t kMaxCacheBits = 8;
 // Voxel sizes the ray arithmetic is exact enough for: below 0.1 mm float ray lengths in voxels
@@ -153,11 +153,10 @@ inline void update_counters(Voxel& v, VoxelState start, VoxelState now) {
   } else {
     return;
   }
-  if (c[0] == kCounterMax || c[1] == kCounterMax || c[2] == kCounterMax || c[3] == kCounterMax) {
+  if (counters_saturated(c[0], c[1], c[2], c[3])) {
     for (std::uint32_t& n : c) n >>= 1;
   }
-  v.markov = (v.markov & ~((1u << kShiftStart) - 1u)) | (c[0] << kShiftFree) | (c[1] << kShiftFo) |
-             (c[2] << kShiftOcc) | (c[3] << kShiftOf);
+  set_counters(v, c[0], c[1], c[2], c[3]);
 }
 
 }  // namespace
@@ -1271,7 +1270,7 @@ void DynamicMap::apply_masks(std::uint32_t slot, const std::uint64_t* miss,
                              const std::uint64_t* hit) {
   Voxel* v = voxels_ + std::size_t{slot} * kBlockVoxels;
   const bool session = in_session_;
-  const std::uint16_t stamp = static_cast<std::uint16_t>(session_);
+  const std::uint32_t stamp = session_;
   if (session && slot_in_session_[slot] == 0) {
     slot_in_session_[slot] = 1;
     session_blocks_[session_used_++] = slot;
@@ -1280,19 +1279,17 @@ void DynamicMap::apply_masks(std::uint32_t slot, const std::uint64_t* miss,
   const std::int32_t lo_max = fixed_.max;
   std::uint64_t newly_known = 0;
   auto update = [&](Voxel& x, std::int32_t delta) {
-    std::int32_t lo = x.log_odds;
-    if (lo == kUnknownLogOdds) {
+    // First update in this session: stamp it and keep the state it started in.
+    if (session && last_session(x) != stamp) set_session(x, stamp, state_of(x));
+    const std::int32_t word = x.occupancy;
+    std::int32_t lo = word & ~kOccupancyLowMask;
+    if (word == kUnknownOccupancy) {
       ++newly_known;
       lo = 0;
     }
-    if (session && x.last_session != stamp) {
-      x.markov = (x.markov & ~(3u << kShiftStart)) |
-                 (static_cast<std::uint32_t>(state_of(x)) << kShiftStart);
-      x.last_session = stamp;
-    }
     lo += delta;
     lo = lo < lo_min ? lo_min : (lo > lo_max ? lo_max : lo);
-    x.log_odds = static_cast<std::int16_t>(lo);
+    x.occupancy = static_cast<std::int16_t>(lo | (word & kOccupancyLowMask));
   };
   for (std::uint32_t w = 0; w < 8; ++w) {
     std::uint64_t hits = hit[w];
@@ -1487,12 +1484,12 @@ Status DynamicMap::begin_session() {
 Status DynamicMap::end_session() {
   if (voxels_ == nullptr) return Status::kNotInitialised;
   if (!in_session_) return Status::kWrongState;
-  const std::uint16_t stamp = static_cast<std::uint16_t>(session_);
+  const std::uint32_t stamp = session_;
   for (std::uint32_t i = 0; i < session_used_; ++i) {
     const std::uint32_t slot = session_blocks_[i];
     Voxel* v = voxels_ + std::size_t{slot} * kBlockVoxels;
     for (std::uint32_t j = 0; j < kBlockVoxels; ++j) {
-      if (v[j].last_session == stamp)
+      if (last_session(v[j]) == stamp)
         update_counters(v[j], session_start_state(v[j]), state_of(v[j]));
     }
     slot_in_session_[slot] = 0;
@@ -1551,13 +1548,13 @@ VoxelInfo DynamicMap::info(const VoxelKey& key) const {
   out.raw = *v;
   out.state = state_of(*v);
   if (is_known(*v)) {
-    const float lo = static_cast<float>(v->log_odds) / kLogOddsScale;
+    const float lo = static_cast<float>(log_odds(*v)) / kLogOddsScale;
     out.probability = 1.0f - 1.0f / (1.0f + std::exp(lo));
   }
   out.p_fo = map::p_fo(*v);
   out.p_of = map::p_of(*v);
-  out.last_seen_session = v->last_session;
-  out.observed_in_current_session = in_session_ && v->last_session == session_;
+  out.last_seen_session = last_session(*v);
+  out.observed_in_current_session = in_session_ && last_session(*v) == session_;
   return out;
 }
 

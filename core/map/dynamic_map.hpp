@@ -27,7 +27,7 @@ constexpr VoxelKey block_origin(const VoxelKey& b) { return {b.x * 8, b.y * 8, b
 struct MapConfig {
   float resolution_m = 0.1f;  // voxel edge, 1e-4 .. 1e3 m
   OccupancyParams params = OccupancyParams::default_preset();
-  std::uint32_t block_capacity = 4096;  // blocks of 512 voxels (4 KiB each) in the pool
+  std::uint32_t block_capacity = 4096;  // blocks of 512 voxels (3 KiB each) in the pool
   // Slots of the block index (open addressing); rounded up to a power of two.
   // 0 = 2 x block_capacity. Must be >= block_capacity.
   std::uint32_t hash_capacity = 0;
@@ -139,8 +139,8 @@ class DynamicMap final : public OccupancyQuery {
   Status insert_scan(const float origin_xyz[3], const float* points_xyz, std::size_t count,
                      float max_range_m);
 
-  // Sessions are numbered 1, 2, ... (at most 65535). kWrongState if one is already open /
-  // none is open; kCapacity when the numbers are used up.
+  // Sessions are numbered 1, 2, ... (at most kMaxSessionNumber = 4095, the 12 bits a voxel keeps).
+  // kWrongState if one is already open / none is open; kCapacity when the numbers are used up.
   Status begin_session();
   Status end_session();
   bool in_session() const { return in_session_; }

@@ -7,12 +7,11 @@
 namespace revisit::map {
 namespace {
 
-constexpr std::uint32_t kMaxSessionCounter = 0xFFFFu;
+constexpr std::uint32_t kMaxSessionCounter = kMaxSessionNumber;
 constexpr std::int32_t kMinBlockCoord = -(1 << 17);
 constexpr std::int32_t kMaxBlockCoord = (1 << 17) - 1;
 constexpr std::uint64_t kMaxBlockRecordBytes =
     kMapFileBlockHeaderBytes + std::uint64_t{kBlockVoxels} * kMapFileVoxelBytes;
-constexpr std::uint32_t kReservedMarkovMask = 3u << 30;
 constexpr std::uint32_t kVoxelChunk = 64;  // voxels read per source call when loading
 
 // ---- little-endian fields ----------------------------------------------------------------
@@ -52,22 +51,18 @@ float bits_float(std::uint32_t u) {
 }
 
 void put_voxel(std::uint8_t* p, const Voxel& v) {
-  put_u16(p, static_cast<std::uint16_t>(v.log_odds));
-  put_u16(p + 2, v.last_session);
-  put_u32(p + 4, v.markov);
+  put_u16(p, static_cast<std::uint16_t>(v.occupancy));
+  put_u32(p + 2, history(v));
 }
 Voxel get_voxel(const std::uint8_t* p) {
   Voxel v;
-  v.log_odds = static_cast<std::int16_t>(get_u16(p));
-  v.last_session = get_u16(p + 2);
-  v.markov = get_u32(p + 4);
+  v.occupancy = static_cast<std::int16_t>(get_u16(p));
+  set_history(v, get_u32(p + 2));
   return v;
 }
 
 // A voxel that is not bit-identical to kUnknownVoxel is written out.
-bool is_stored(const Voxel& v) {
-  return v.log_odds != kUnknownLogOdds || v.last_session != 0 || v.markov != 0;
-}
+bool is_stored(const Voxel& v) { return v.occupancy != kUnknownOccupancy || history(v) != 0; }
 
 // ---- writing ----------------------------------------------------------------------------------
 
@@ -308,12 +303,11 @@ Status read_block_voxels(PayloadReader& in, const BlockHead& b, F&& f) {
 // consistent and below saturation, a valid start state, a session not after the file's.
 bool voxel_valid(const Voxel& v, const FixedLogOdds& fixed, std::uint32_t session_counter) {
   if (!is_known(v)) return false;  // unknown voxels are never stored (and never carry data)
-  if (v.log_odds < fixed.min || v.log_odds > fixed.max) return false;
-  if (v.last_session > session_counter) return false;
-  if ((v.markov & kReservedMarkovMask) != 0) return false;
-  if (((v.markov >> kShiftStart) & 3u) == 3u) return false;
+  if (log_odds(v) < fixed.min || log_odds(v) > fixed.max) return false;
+  if (last_session(v) > session_counter) return false;
+  if ((v.occupancy & kStartMask) == kStartMask) return false;
   const std::uint32_t free = n_free(v), fo = n_fo(v), occ = n_occ(v), of = n_of(v);
-  return free < kCounterMax && occ < kCounterMax && fo <= free && of <= occ;
+  return !counters_saturated(free, fo, occ, of) && fo <= free && of <= occ;
 }
 
 // A voxel of block b at local index j lies inside the extent |k| < 2^20 (only the lowest

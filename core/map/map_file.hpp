@@ -1,21 +1,22 @@
 #pragma once
 // The map file: a DynamicMap saved as bytes, and loaded back bit-exactly.
 //
-// Byte layout, version 1. Every integer is little-endian and every float is its IEEE-754
-// binary32 bit pattern, written byte by byte (independent of the host's endianness and of
-// struct padding; nothing is memcpy'd as a struct).
+// Byte layout, version 2 (version 1 stored 8-byte voxels; it is refused with kVersion). Every
+// integer is little-endian and every float is its IEEE-754 binary32 bit pattern, written byte by
+// byte (independent of the host's endianness and of struct padding; nothing is memcpy'd as a
+// struct).
 //
 //   Header, kMapFileHeaderBytes = 96 bytes:
 //     off size field
 //       0    8 magic            "RVMAP\r\n\x1a" (detects text-mode mangling like PNG's)
 //       8    2 version          kMapFileVersion
-//      10    2 header_bytes     96 (a reader of version 1 accepts exactly this)
+//      10    2 header_bytes     96 (a reader of version 2 accepts exactly this)
 //      12    4 resolution_m     f32
 //      16   16 params           f32 prob_hit, prob_miss, clamp_min, clamp_max
-//      32    4 session_counter  u32, the last session begun (<= 65535)
+//      32    4 session_counter  u32, the last session begun (<= 4095)
 //      36    4 block_count      u32, blocks in the payload = block capacity the loader needs
 //      40    4 saved_capacity   u32, block capacity of the map that was saved
-//      44    4 voxel_bytes      u32, 8 (bytes per stored voxel)
+//      44    4 voxel_bytes      u32, 6 (bytes per stored voxel)
 //      48    8 known_voxels     u64, voxels that are not unknown
 //      56    8 payload_bytes    u64, bytes after the header
 //      64    4 payload_crc      u32, CRC-32 (core/common/crc32.hpp) of the payload
@@ -31,7 +32,7 @@
 //       12 bytes  block key: i32 x, y, z (voxel = 8 * block + local)
 //       64 bytes  stored mask: bit (j & 7) of byte (j >> 3) is set when voxel j (local_index())
 //                 is stored; a clear bit means the voxel is exactly kUnknownVoxel
-//        8 bytes  per stored voxel, in increasing j: i16 log_odds, u16 last_session, u32 markov
+//        6 bytes  per stored voxel, in increasing j: i16 occupancy, u32 history (voxel.hpp)
 //   and nothing follows the last block.
 //
 // Loading validates the whole file before it touches the map (first pass: header, structure,
@@ -55,16 +56,16 @@
 namespace revisit::map {
 
 constexpr std::uint8_t kMapFileMagic[8] = {'R', 'V', 'M', 'A', 'P', '\r', '\n', 0x1A};
-constexpr std::uint16_t kMapFileVersion = 1;
+constexpr std::uint16_t kMapFileVersion = 2;
 constexpr std::size_t kMapFileHeaderBytes = 96;
 constexpr std::size_t kMapFileHeaderCrcOffset = 92;
 constexpr std::size_t kMapFileBlockKeyBytes = 12;
 constexpr std::size_t kMapFileMaskBytes = kBlockVoxels / 8;
 constexpr std::size_t kMapFileBlockHeaderBytes = kMapFileBlockKeyBytes + kMapFileMaskBytes;
-constexpr std::size_t kMapFileVoxelBytes = 8;
+constexpr std::size_t kMapFileVoxelBytes = 6;
 static_assert(kMapFileHeaderCrcOffset + 4 == kMapFileHeaderBytes, "header CRC ends the header");
 static_assert(kMapFileBlockHeaderBytes == 76, "block record header: key + 512-bit mask");
-static_assert(sizeof(Voxel) == kMapFileVoxelBytes, "a stored voxel is the whole 8-byte voxel");
+static_assert(sizeof(Voxel) == kMapFileVoxelBytes, "a stored voxel is the whole 6-byte voxel");
 
 // The decoded header of a map file.
 struct MapFileHeader {

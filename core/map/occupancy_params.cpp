@@ -12,8 +12,10 @@ double logit(float p) {
   return std::log(q / (1.0 - q));
 }
 
+// To the voxel's 1/256 grid, in 1/4096 units (the low four bits of a voxel's word hold other data).
 std::int32_t quantise(double log_odds) {
-  return static_cast<std::int32_t>(std::lround(log_odds * static_cast<double>(kLogOddsScale)));
+  constexpr double kSteps = static_cast<double>(kLogOddsScale) / 16.0;
+  return 16 * static_cast<std::int32_t>(std::lround(log_odds * kSteps));
 }
 
 bool open_interval(float v, float lo, float hi) { return v > lo && v < hi; }  // false for NaN

@@ -22,10 +22,12 @@ struct OccupancyParams {
   static constexpr OccupancyParams fast_preset() { return {1.0f, 0.3f, 0.32f, 0.87f}; }
 };
 
-// Log-odds are stored as int16 fixed point: value = raw / kLogOddsScale.
+// Log-odds are stored as int16 fixed point: value = raw / kLogOddsScale, raw a multiple of 16
+// (the voxel keeps four other bits below them; see voxel.hpp).
 constexpr float kLogOddsScale = 4096.0f;
 
-// The parameters converted once to fixed-point log-odds (what the voxels actually add).
+// The parameters converted once to fixed-point log-odds (what the voxels actually add); every
+// field is a multiple of 16.
 struct FixedLogOdds {
   std::int32_t hit = 0;   // added on a hit (clamp_max - clamp_min when prob_hit >= 1)
   std::int32_t miss = 0;  // added on a miss (negative)

@@ -268,7 +268,7 @@ static int run_input(const std::uint8_t* data, std::size_t size, float local_ran
         if (ref_valid && (s == Status::kOk) != r)
           fail("begin_session disagrees with the reference");
         if (was && s != Status::kWrongState) fail("nested begin_session");
-        if (!was && (s == Status::kCapacity) != (prior == 0xFFFFu)) {
+        if (!was && (s == Status::kCapacity) != (prior == map::kMaxSessionNumber)) {
           fail("begin_session: kCapacity exactly when the numbers are used up");
         }
         break;
@@ -308,8 +308,9 @@ static int run_input(const std::uint8_t* data, std::size_t size, float local_ran
         break;
       default:
         if (!m.in_session()) {
-          // Restart the session counter near its end: begin_session must stop at 65535.
-          const std::uint32_t n = 0xFFFFu - d.ConsumeIntegralInRange<std::uint32_t>(0, 2);
+          // Restart the session counter near its end: begin_session must stop at the last number.
+          const std::uint32_t n =
+              map::kMaxSessionNumber - d.ConsumeIntegralInRange<std::uint32_t>(0, 2);
           if (n >= m.current_session() && m.restore_session_counter(n) == Status::kOk) {
             ref_valid = false;  // the reference does not model restored counters
           }

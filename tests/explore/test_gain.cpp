@@ -251,7 +251,7 @@ bool block_checked(const HandMap& m, const GainConfig& c, const VoxelKey& k) {
   const map::Voxel* b = m.block(map::block_of(k));
   if (b == nullptr) return false;
   for (std::uint32_t i = 0; i < map::kBlockVoxels; ++i) {
-    if (b[i].last_session == m.open_session()) return true;
+    if (map::last_session(b[i]) == m.open_session()) return true;
   }
   return false;
 }
@@ -282,8 +282,8 @@ float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec
           float dy = 0.0f;
           if (!map::is_known(v)) {
             if (fresh && c.unknown_on) total += c.w_unknown;
-          } else if (!(open != 0 && v.last_session == open)) {
-            const float since = float(m.current_session() - v.last_session);
+          } else if (!(open != 0 && map::last_session(v) == open)) {
+            const float since = float(m.current_session() - map::last_session(v));
             if (fresh && c.revisit_on) {
               total += c.w_revisit / (1.0f + std::exp(-c.sigmoid_a * (since - c.sigmoid_b)));
             }

@@ -30,10 +30,8 @@ class HandMap final : public explore::VoxelSource {
            std::uint32_t n_free = 0, std::uint32_t n_fo = 0, std::uint32_t n_occ = 0,
            std::uint32_t n_of = 0) {
     map::Voxel& v = voxel(k);
-    v.log_odds = occupied ? std::int16_t{100} : std::int16_t{-100};
-    v.last_session = static_cast<std::uint16_t>(last_session);
-    v.markov = (n_free << map::kShiftFree) | (n_fo << map::kShiftFo) | (n_occ << map::kShiftOcc) |
-               (n_of << map::kShiftOf);
+    v = map::make_voxel(occupied ? 100 : -100, last_session,
+                        map::pack_counters(n_free, n_fo, n_occ, n_of));
   }
   // Makes a voxel unknown again (its block stays allocated).
   void set_unknown(const map::VoxelKey& k) { voxel(k) = map::kUnknownVoxel; }

@@ -66,7 +66,7 @@ TEST_F(MapExport, OctreeHoldsEveryKnownVoxelWithItsLogOdds) {
                                   static_cast<octomap::key_type>(k.z + kOctomapKeyOffset));
     const octomap::OcTreeNode* node = tree->search(okey);
     ASSERT_NE(node, nullptr);
-    EXPECT_FLOAT_EQ(node->getLogOdds(), static_cast<float>(v.log_odds) / map::kLogOddsScale);
+    EXPECT_FLOAT_EQ(node->getLogOdds(), static_cast<float>(map::log_odds(v)) / map::kLogOddsScale);
     ++checked;
   });
   EXPECT_GT(checked, 100u);

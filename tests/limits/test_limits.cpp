@@ -124,7 +124,7 @@ TEST(Limits, ASessionTouchingEveryBlockOfThePoolUpdatesThemAll) {
     bool updated = false;
     const map::Voxel* v = t.map.block_voxels(i);
     for (std::uint32_t j = 0; j < map::kBlockVoxels; ++j) {
-      updated |= v[j].last_session == 1 && (map::n_free(v[j]) + map::n_occ(v[j])) == 1;
+      updated |= map::last_session(v[j]) == 1 && (map::n_free(v[j]) + map::n_occ(v[j])) == 1;
     }
     EXPECT_TRUE(updated) << "block " << i;
   }
@@ -159,16 +159,16 @@ TEST(Limits, AFullArenaIsCapacity) {
   EXPECT_FALSE(m.initialised());
 }
 
-// A voxel that flips between free and occupied in every one of 65535 sessions: the session
+// A voxel that flips between free and occupied in every one of the 4095 sessions: the session
 // numbers run out exactly there, the counters never pass their range (halving keeps the ratio),
 // and the map keeps serving and saving.
-TEST(Limits, SessionNumbersRunOutAt65535AndTheMapKeepsServing) {
+TEST(Limits, SessionNumbersRunOutAt4095AndTheMapKeepsServing) {
   map::MapConfig c = persist_config(8);
   c.params = map::OccupancyParams::fast_preset();  // one observation flips the state
   TestMap t(c);
   const map::VoxelKey k{3, 0, 0};
   std::uint32_t max_counter = 0;
-  for (std::uint32_t s = 1; s <= 0xFFFFu; ++s) {
+  for (std::uint32_t s = 1; s <= map::kMaxSessionNumber; ++s) {
     ASSERT_EQ(t.map.begin_session(), Status::kOk) << s;
     if (s % 2 == 1) {
       ASSERT_EQ(observe(t.map, k, true), Status::kOk);  // a hit jumps to clamp max
@@ -177,17 +177,18 @@ TEST(Limits, SessionNumbersRunOutAt65535AndTheMapKeepsServing) {
     }
     ASSERT_EQ(t.map.end_session(), Status::kOk) << s;
     const map::Voxel* v = t.map.find_voxel(k);
-    max_counter =
-        std::max({max_counter, map::n_free(*v), map::n_fo(*v), map::n_occ(*v), map::n_of(*v)});
+    max_counter = std::max({max_counter, map::n_fo(*v), map::n_of(*v)});
+    ASSERT_FALSE(
+        map::counters_saturated(map::n_free(*v), map::n_fo(*v), map::n_occ(*v), map::n_of(*v)));
   }
-  EXPECT_LT(max_counter, map::kCounterMax);
-  EXPECT_EQ(t.map.current_session(), 0xFFFFu);
+  EXPECT_GT(max_counter, map::kSwitchCounterMax / 2);  // the halving happened
+  EXPECT_EQ(t.map.current_session(), map::kMaxSessionNumber);
   EXPECT_EQ(t.map.begin_session(), Status::kCapacity);
   EXPECT_FALSE(t.map.in_session());
   EXPECT_EQ(t.map.end_session(), Status::kWrongState);
-  EXPECT_EQ(t.map.stats().sessions_completed, 0xFFFFu);
+  EXPECT_EQ(t.map.stats().sessions_completed, map::kMaxSessionNumber);
   const map::VoxelInfo info = t.map.info(k);
-  EXPECT_EQ(info.last_seen_session, 0xFFFFu);
+  EXPECT_EQ(info.last_seen_session, map::kMaxSessionNumber);
   EXPECT_GT(info.p_fo, 0.9f);  // it always switched
   EXPECT_GT(info.p_of, 0.9f);
   EXPECT_EQ(check_map_invariants(t.map), "");

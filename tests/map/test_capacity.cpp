@@ -31,7 +31,7 @@ void expect_subset_of(const DynamicMap& small, const DynamicMap& big) {
                        o.z + static_cast<std::int32_t>(j >> 6)};
       const Voxel* w = big.find_voxel(k);
       ASSERT_NE(w, nullptr);
-      ASSERT_EQ(v[j].log_odds, w->log_odds);
+      ASSERT_EQ(log_odds(v[j]), log_odds(*w));
     }
   });
 }

@@ -87,7 +87,7 @@ void expect_same(const DynamicMap& m, const ReferenceMap& ref) {
   for (const auto& [k, lo] : ref.log_odds()) {
     const Voxel* v = m.find_voxel(VoxelKey{k[0], k[1], k[2]});
     ASSERT_NE(v, nullptr) << k[0] << "," << k[1] << "," << k[2];
-    ASSERT_EQ(v->log_odds, lo) << k[0] << "," << k[1] << "," << k[2];
+    ASSERT_EQ(log_odds(*v), lo) << k[0] << "," << k[1] << "," << k[2];
   }
   std::size_t known = 0;
   m.for_each_known_voxel([&](const VoxelKey& k, const Voxel&) {
@@ -166,9 +166,9 @@ TEST(InsertScan, HitWinsOverMissWithinOneScan) {
   const Eigen::Vector3f o = test::centre({0, 0, 0}, 0.1f);
   const Eigen::Vector3f pts[2] = {test::centre({5, 0, 0}, 0.1f), test::centre({9, 0, 0}, 0.1f)};
   ASSERT_EQ(m.insert_scan(o, pts, 2, 10.0f), Status::kOk);
-  EXPECT_EQ(m.find_voxel({5, 0, 0})->log_odds, m.fixed_log_odds().hit);
-  EXPECT_EQ(m.find_voxel({4, 0, 0})->log_odds, m.fixed_log_odds().miss);  // once, not twice
-  EXPECT_EQ(m.find_voxel({9, 0, 0})->log_odds, m.fixed_log_odds().hit);
+  EXPECT_EQ(log_odds(*m.find_voxel({5, 0, 0})), m.fixed_log_odds().hit);
+  EXPECT_EQ(log_odds(*m.find_voxel({4, 0, 0})), m.fixed_log_odds().miss);  // once, not twice
+  EXPECT_EQ(log_odds(*m.find_voxel({9, 0, 0})), m.fixed_log_odds().hit);
 }
 
 TEST(InsertScan, PointBeyondMaxRangeGivesMissesUpToTheCutAndNoHit) {
@@ -190,7 +190,7 @@ TEST(InsertScan, StampsObservedVoxelsWithTheSession) {
   ASSERT_EQ(m.begin_session(), Status::kWrongState);
   ASSERT_EQ(test::observe_hit(m, {3, 1, 1}), Status::kOk);
   m.for_each_known_voxel(
-      [&](const VoxelKey&, const Voxel& v) { EXPECT_EQ(v.last_session, m.current_session()); });
+      [&](const VoxelKey&, const Voxel& v) { EXPECT_EQ(last_session(v), m.current_session()); });
   EXPECT_TRUE(m.info({3, 1, 1}).observed_in_current_session);
   EXPECT_FALSE(m.info({30, 1, 1}).observed_in_current_session);
 }

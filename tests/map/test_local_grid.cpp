@@ -41,12 +41,12 @@ std::vector<Eigen::Vector3f> random_points(Rng& rng, const Eigen::Vector3f& o, i
 }
 
 using Snapshot = std::map<std::tuple<std::int32_t, std::int32_t, std::int32_t>,
-                          std::tuple<std::int16_t, std::uint16_t, std::uint32_t>>;
+                          std::tuple<std::int16_t, std::uint32_t>>;
 
 Snapshot snapshot(const DynamicMap& m) {
   Snapshot s;
   m.for_each_known_voxel([&](const VoxelKey& k, const Voxel& v) {
-    s[{k.x, k.y, k.z}] = {v.log_odds, v.last_session, v.markov};
+    s[{k.x, k.y, k.z}] = {v.occupancy, history(v)};
   });
   return s;
 }

@@ -12,7 +12,8 @@ namespace revisit::map {
 namespace {
 
 constexpr VoxelKey kTarget{4, -3, 2};
-constexpr float kQuantum = 1.0f / kLogOddsScale;
+// The stored grid (1/1024) in log-odds; rounding to it is off by at most half of it.
+constexpr float kQuantum = static_cast<float>(kLogOddsStep) / kLogOddsScale;
 
 float logit(float p) { return std::log(p / (1.0f - p)); }
 
@@ -28,7 +29,7 @@ void play(const OccupancyParams& params, const std::string& script) {
     ASSERT_EQ(c == 'h' ? test::observe_hit(m, kTarget) : test::observe_miss(m, kTarget),
               Status::kOk);
     expect = std::clamp(expect + (c == 'h' ? f.hit : f.miss), f.min, f.max);
-    ASSERT_EQ(m.find_voxel(kTarget)->log_odds, expect) << script;
+    ASSERT_EQ(log_odds(*m.find_voxel(kTarget)), expect) << script;
     EXPECT_EQ(m.state(kTarget), expect >= 0 ? VoxelState::kOccupied : VoxelState::kFree);
   }
 }
@@ -36,19 +37,32 @@ void play(const OccupancyParams& params, const std::string& script) {
 TEST(Presets, FixedPointStepsAreTheLogitsOfTheDefaultPreset) {
   FixedLogOdds f;
   ASSERT_EQ(to_fixed_log_odds(OccupancyParams::default_preset(), f), Status::kOk);
-  EXPECT_NEAR(static_cast<float>(f.hit) * kQuantum, logit(0.7f), kQuantum);
-  EXPECT_NEAR(static_cast<float>(f.miss) * kQuantum, logit(0.4f), kQuantum);
-  EXPECT_NEAR(static_cast<float>(f.min) * kQuantum, logit(0.1192f), kQuantum);
-  EXPECT_NEAR(static_cast<float>(f.max) * kQuantum, logit(0.971f), kQuantum);
+  EXPECT_NEAR(static_cast<float>(f.hit) / kLogOddsScale, logit(0.7f), kQuantum * 0.51f);
+  EXPECT_NEAR(static_cast<float>(f.miss) / kLogOddsScale, logit(0.4f), kQuantum * 0.51f);
+  EXPECT_NEAR(static_cast<float>(f.min) / kLogOddsScale, logit(0.1192f), kQuantum * 0.51f);
+  EXPECT_NEAR(static_cast<float>(f.max) / kLogOddsScale, logit(0.971f), kQuantum * 0.51f);
+}
+
+TEST(Presets, FixedPointStepsLieOnTheVoxelGrid) {
+  for (const OccupancyParams& p :
+       {OccupancyParams::default_preset(), OccupancyParams::fast_preset(),
+        OccupancyParams{0.55f, 0.45f, 0.001f, 0.999f}}) {
+    FixedLogOdds f;
+    ASSERT_EQ(to_fixed_log_odds(p, f), Status::kOk);
+    EXPECT_EQ(f.hit % kLogOddsStep, 0);
+    EXPECT_EQ(f.miss % kLogOddsStep, 0);
+    EXPECT_EQ(f.min % kLogOddsStep, 0);
+    EXPECT_EQ(f.max % kLogOddsStep, 0);
+  }
 }
 
 TEST(Presets, FastPresetHitSpansTheWholeClampRange) {
   FixedLogOdds f;
   ASSERT_EQ(to_fixed_log_odds(OccupancyParams::fast_preset(), f), Status::kOk);
   EXPECT_EQ(f.hit, f.max - f.min);
-  EXPECT_NEAR(static_cast<float>(f.miss) * kQuantum, logit(0.3f), kQuantum);
-  EXPECT_NEAR(static_cast<float>(f.min) * kQuantum, logit(0.32f), kQuantum);
-  EXPECT_NEAR(static_cast<float>(f.max) * kQuantum, logit(0.87f), kQuantum);
+  EXPECT_NEAR(static_cast<float>(f.miss) / kLogOddsScale, logit(0.3f), kQuantum * 0.51f);
+  EXPECT_NEAR(static_cast<float>(f.min) / kLogOddsScale, logit(0.32f), kQuantum * 0.51f);
+  EXPECT_NEAR(static_cast<float>(f.max) / kLogOddsScale, logit(0.87f), kQuantum * 0.51f);
 }
 
 TEST(Presets, DefaultFirstHitGivesProbabilityOfHit) {

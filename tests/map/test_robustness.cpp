@@ -34,8 +34,8 @@ void expect_consistent(const DynamicMap& m) {
   m.for_each_known_voxel([&](const VoxelKey& k, const Voxel& v) {
     ++known;
     ASSERT_TRUE(DynamicMap::in_extent(k));
-    ASSERT_GE(v.log_odds, f.min);
-    ASSERT_LE(v.log_odds, f.max);
+    ASSERT_GE(log_odds(v), f.min);
+    ASSERT_LE(log_odds(v), f.max);
     ASSERT_EQ(m.find_voxel(k), &v);
   });
   ASSERT_EQ(known, s.known_voxels);

@@ -52,7 +52,8 @@ class ReferenceSessions {
       } else {
         continue;
       }
-      if (*std::max_element(v.n, v.n + 4) >= kCounterMax) {
+      if (v.n[0] >= kVisitCounterMax || v.n[1] >= kSwitchCounterMax || v.n[2] >= kVisitCounterMax ||
+          v.n[3] >= kSwitchCounterMax) {
         for (std::uint32_t& c : v.n) c /= 2;
       }
     }
@@ -136,8 +137,8 @@ TEST(SessionReference, RandomSessionsMatchTheReferenceExactly) {
   for (const auto& [k, rv] : ref.voxels()) {
     const Voxel* v = m.find_voxel(VoxelKey{k[0], k[1], k[2]});
     ASSERT_NE(v, nullptr);
-    ASSERT_EQ(v->log_odds, rv.lo);
-    ASSERT_EQ(v->last_session, rv.last_session);
+    ASSERT_EQ(log_odds(*v), rv.lo);
+    ASSERT_EQ(last_session(*v), rv.last_session);
     ASSERT_EQ(n_free(*v), rv.n[0]);
     ASSERT_EQ(n_fo(*v), rv.n[1]);
     ASSERT_EQ(n_occ(*v), rv.n[2]);

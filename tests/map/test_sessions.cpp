@@ -2,6 +2,8 @@
 // session compares its state at session start with its state at the end, once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "core/common/rng.hpp"
 #include "tests/map/map_test_util.hpp"
 
@@ -35,7 +37,7 @@ TEST(Sessions, FirstObservationFromUnknownCountsNothing) {
   test::OwnedMap om(fast_config());
   session(om.map, kA, VoxelState::kOccupied);
   const Voxel v = om.map.info(kA).raw;
-  EXPECT_EQ(v.markov & 0x0FFFFFFFu, 0u);
+  EXPECT_EQ(n_free(v) + n_fo(v) + n_occ(v) + n_of(v), 0u);
   EXPECT_EQ(om.map.p_fo(kA), 0.5f);
   EXPECT_EQ(om.map.p_of(kA), 0.5f);
   EXPECT_EQ(om.map.last_seen_session(kA), 1u);
@@ -100,8 +102,8 @@ TEST(Sessions, VoxelNotObservedInASessionKeepsItsCounters) {
   const Voxel before = m.info(kA).raw;
   session(m, kB, VoxelState::kOccupied);
   const Voxel after = m.info(kA).raw;
-  EXPECT_EQ(after.markov & 0x0FFFFFFFu, before.markov & 0x0FFFFFFFu);
-  EXPECT_EQ(after.last_session, 2u);
+  EXPECT_EQ(history(after) & ~kSessionLowMask, history(before) & ~kSessionLowMask);
+  EXPECT_EQ(last_session(after), 2u);
 }
 
 TEST(Sessions, TwoVoxelsInOneSessionAreBothCounted) {
@@ -140,17 +142,39 @@ TEST(Sessions, SaturatingCounterHalvesAllFour) {
   ASSERT_EQ(n_free(v), 10u);
   ASSERT_EQ(n_fo(v), 10u);
   session(m, kA, VoxelState::kFree);  // from occupied, n_occ 11
-  for (std::uint32_t n = 11; n < kCounterMax; ++n) {
+  for (std::uint32_t n = 11; n < kVisitCounterMax; ++n) {
     session(m, kA, VoxelState::kFree);  // from free, stays free
     v = m.info(kA).raw;
     ASSERT_EQ(n_free(v), n) << "before saturation";
   }
-  session(m, kA, VoxelState::kFree);  // n_free reaches 127: all halved
+  session(m, kA, VoxelState::kFree);  // n_free reaches its maximum: all halved
   v = m.info(kA).raw;
-  EXPECT_EQ(n_free(v), kCounterMax / 2);
+  EXPECT_EQ(n_free(v), kVisitCounterMax / 2);
   EXPECT_EQ(n_fo(v), 5u);
   EXPECT_EQ(n_occ(v), 5u);
   EXPECT_EQ(n_of(v), 5u);
+}
+
+TEST(Sessions, SaturatingSwitchCounterHalvesAllFour) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  session(m, kA, VoxelState::kFree);
+  // A voxel that switches every session: n_fo reaches its maximum long before n_free does.
+  VoxelState s = VoxelState::kFree;
+  std::uint32_t switches_from_free = 0;
+  while (switches_from_free + 1 < kSwitchCounterMax) {
+    s = s == VoxelState::kFree ? VoxelState::kOccupied : VoxelState::kFree;
+    if (s == VoxelState::kOccupied) ++switches_from_free;
+    session(m, kA, s);
+    ASSERT_EQ(n_fo(m.info(kA).raw), switches_from_free);
+  }
+  session(m, kA, VoxelState::kFree);      // from occupied: n_of 30
+  session(m, kA, VoxelState::kOccupied);  // from free: n_free = n_fo = 31, all halved
+  const Voxel v = m.info(kA).raw;
+  EXPECT_EQ(n_fo(v), kSwitchCounterMax / 2);
+  EXPECT_EQ(n_free(v), kSwitchCounterMax / 2);
+  EXPECT_EQ(n_occ(v), 15u);
+  EXPECT_EQ(n_of(v), 15u);
 }
 
 TEST(Sessions, EstimatesConvergeToTheToggleFrequencies) {
@@ -161,20 +185,33 @@ TEST(Sessions, EstimatesConvergeToTheToggleFrequencies) {
   Rng rng(31);
   VoxelState s = VoxelState::kFree;
   session(m, kA, s);
-  std::uint32_t from_free = 0, fo = 0, from_occ = 0, of = 0;
-  for (int i = 0; i < 110; ++i) {  // below saturation: the counts are exact
-    const bool toggle = rng.uniform01() < (s == VoxelState::kFree ? kFo : kOf);
-    const VoxelState next =
-        toggle ? (s == VoxelState::kFree ? VoxelState::kOccupied : VoxelState::kFree) : s;
-    (s == VoxelState::kFree ? from_free : from_occ) += 1;
-    if (toggle) (s == VoxelState::kFree ? fo : of) += 1;
+  // A model of the counters: plain counts, all four halved when one reaches its maximum.
+  std::uint32_t n[4] = {0, 0, 0, 0};  // from free, free->occupied, from occupied, occupied->free
+  double sum_fo = 0.0, sum_of = 0.0;
+  constexpr int kSessions = 2000, kBurnIn = 100;
+  for (int i = 0; i < kSessions; ++i) {
+    const bool from_free = s == VoxelState::kFree;
+    const bool toggle = rng.uniform01() < (from_free ? kFo : kOf);
+    const VoxelState next = toggle ? (from_free ? VoxelState::kOccupied : VoxelState::kFree) : s;
+    n[from_free ? 0 : 2] += 1;
+    if (toggle) n[from_free ? 1 : 3] += 1;
+    if (counters_saturated(n[0], n[1], n[2], n[3])) {
+      for (std::uint32_t& c : n) c /= 2;
+    }
     session(m, kA, next);
     s = next;
+    ASSERT_FLOAT_EQ(m.p_fo(kA), static_cast<float>(n[1] + 1) / static_cast<float>(n[0] + 2));
+    ASSERT_FLOAT_EQ(m.p_of(kA), static_cast<float>(n[3] + 1) / static_cast<float>(n[2] + 2));
+    if (i >= kBurnIn) {
+      sum_fo += m.p_fo(kA);
+      sum_of += m.p_of(kA);
+    }
   }
-  EXPECT_FLOAT_EQ(m.p_fo(kA), static_cast<float>(fo + 1) / static_cast<float>(from_free + 2));
-  EXPECT_FLOAT_EQ(m.p_of(kA), static_cast<float>(of + 1) / static_cast<float>(from_occ + 2));
-  EXPECT_NEAR(m.p_fo(kA), kFo, 0.12f);
-  EXPECT_NEAR(m.p_of(kA), kOf, 0.12f);
+  // The recency window (the halving keeps 16-31 switches, or 32-63 visits) keeps each estimate
+  // noisy; over time it averages to the true frequency up to the small-count bias (the prior's
+  // pull towards 1/2 and the rounding down of halving).
+  EXPECT_NEAR(sum_fo / (kSessions - kBurnIn), kFo, 0.06);
+  EXPECT_NEAR(sum_of / (kSessions - kBurnIn), kOf, 0.06);
 }
 
 TEST(Sessions, InsertOutsideASessionChangesOccupancyOnly) {
@@ -183,8 +220,8 @@ TEST(Sessions, InsertOutsideASessionChangesOccupancyOnly) {
   session(m, kA, VoxelState::kFree);
   make_occupied(m, kA);  // no session open
   const Voxel v = m.info(kA).raw;
-  EXPECT_EQ(v.markov & 0x0FFFFFFFu, 0u);
-  EXPECT_EQ(v.last_session, 1u);
+  EXPECT_EQ(n_free(v) + n_fo(v) + n_occ(v) + n_of(v), 0u);
+  EXPECT_EQ(last_session(v), 1u);
   EXPECT_EQ(m.state(kA), VoxelState::kOccupied);
   // The next session starts from occupied.
   session(m, kA, VoxelState::kFree);
@@ -206,7 +243,7 @@ TEST(Sessions, EndWithoutBeginIsWrongState) {
 
 TEST(Sessions, SessionNumbersRunOutWithCapacity) {
   test::OwnedMap om(fast_config());
-  ASSERT_EQ(om.map.restore_session_counter(0xFFFFu), Status::kOk);
+  ASSERT_EQ(om.map.restore_session_counter(kMaxSessionNumber), Status::kOk);
   EXPECT_EQ(om.map.begin_session(), Status::kCapacity);
   EXPECT_FALSE(om.map.in_session());
 }

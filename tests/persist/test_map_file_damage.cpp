@@ -97,7 +97,7 @@ TEST_F(Damage, TrailingBytesAreCorrupt) {
 }
 
 TEST_F(Damage, AnotherVersionIsReportedAsVersion) {
-  for (std::uint16_t v : {0, 2, 0xFFFF}) {
+  for (std::uint16_t v : {0, 1, 3, 0xFFFF}) {  // 1: the 8-byte-voxel format
     std::vector<std::uint8_t> other = file;
     other[8] = static_cast<std::uint8_t>(v);
     other[9] = static_cast<std::uint8_t>(v >> 8);
@@ -153,17 +153,18 @@ TEST_F(Crafted, UnalteredResealIsAccepted) {
 
 TEST_F(Crafted, FieldsAtTheirLimitsAreAccepted) {
   std::vector<std::uint8_t> f = file;
-  set_u16(f, kFirstVoxel, static_cast<std::uint16_t>(target.map.fixed_log_odds().max));
-  set_u16(f, kFirstVoxel + 2, 2);  // the file's last session
-  set_u32(f, kFirstVoxel + 4,
-          ((map::kCounterMax - 1) << map::kShiftFree) | ((map::kCounterMax - 1) << map::kShiftFo) |
-              (2u << map::kShiftStart));
+  // Largest log-odds with an occupied start state, the file's last session, counters one
+  // below saturation.
+  set_u16(f, kFirstVoxel, static_cast<std::uint16_t>(target.map.fixed_log_odds().max | 2));
+  set_u32(f, kFirstVoxel + 2,
+          2u | map::pack_counters(map::kVisitCounterMax - 1, map::kSwitchCounterMax - 1, 0, 0));
   EXPECT_EQ(load_resealed(f), Status::kOk);
 }
 
 TEST_F(Crafted, LogOddsBeyondTheClampIsCorrupt) {
   std::vector<std::uint8_t> f = file;
-  set_u16(f, kFirstVoxel, static_cast<std::uint16_t>(target.map.fixed_log_odds().max + 1));
+  set_u16(f, kFirstVoxel,
+          static_cast<std::uint16_t>(target.map.fixed_log_odds().max + map::kLogOddsStep));
   EXPECT_EQ(load_resealed(f), Status::kCorrupt);
   EXPECT_TRUE(target_unchanged());
 }
@@ -177,28 +178,28 @@ TEST_F(Crafted, StoredUnknownVoxelIsCorrupt) {
 
 TEST_F(Crafted, SessionAfterTheFilesSessionCounterIsCorrupt) {
   std::vector<std::uint8_t> f = file;
-  set_u16(f, kFirstVoxel + 2, 3);  // the file has 2 sessions
+  set_u32(f, kFirstVoxel + 2, 3);  // the file has 2 sessions
   EXPECT_EQ(load_resealed(f), Status::kCorrupt);
   EXPECT_TRUE(target_unchanged());
 }
 
-TEST_F(Crafted, ReservedMarkovBitsAreCorrupt) {
+TEST_F(Crafted, AnInvalidStartStateIsCorrupt) {
   std::vector<std::uint8_t> f = file;
-  f[kFirstVoxel + 7] |= 0x80;
+  f[kFirstVoxel] |= 3;  // VoxelState 3 does not exist
   EXPECT_EQ(load_resealed(f), Status::kCorrupt);
   EXPECT_TRUE(target_unchanged());
 }
 
 TEST_F(Crafted, MoreTransitionsThanObservationsIsCorrupt) {
   std::vector<std::uint8_t> f = file;
-  set_u32(f, kFirstVoxel + 4, 1u << map::kShiftFo);  // n_fo = 1, n_free = 0
+  set_u32(f, kFirstVoxel + 2, 1u << map::kShiftFo);  // n_fo = 1, n_free = 0
   EXPECT_EQ(load_resealed(f), Status::kCorrupt);
   EXPECT_TRUE(target_unchanged());
 }
 
 TEST_F(Crafted, ASaturatedCounterIsCorrupt) {
   std::vector<std::uint8_t> f = file;
-  set_u32(f, kFirstVoxel + 4, map::kCounterMax << map::kShiftFree);
+  set_u32(f, kFirstVoxel + 2, map::kVisitCounterMax << map::kShiftFree);
   EXPECT_EQ(load_resealed(f), Status::kCorrupt);
   EXPECT_TRUE(target_unchanged());
 }

@@ -40,18 +40,16 @@ REVISIT_NO_COVERAGE inline std::string check_map_invariants(const map::DynamicMa
       const Voxel& x = v[j];
       const char* broken = nullptr;
       if (!is_known(x)) {
-        if (x.last_session != 0 || x.markov != 0) broken = "unknown voxel carries data";
+        if (history(x) != 0) broken = "unknown voxel carries data";
       } else {
         ++known;
-        if (x.log_odds < f.min || x.log_odds > f.max)
+        if (log_odds(x) < f.min || log_odds(x) > f.max)
           broken = "log-odds beyond the clamp";
-        else if (x.last_session > session)
+        else if (last_session(x) > session)
           broken = "stamped with a future session";
-        else if ((x.markov >> 30) != 0)
-          broken = "reserved bits set";
-        else if (((x.markov >> kShiftStart) & 3u) == 3u)
+        else if ((x.occupancy & kStartMask) == kStartMask)
           broken = "invalid start state";
-        else if (n_free(x) >= kCounterMax || n_occ(x) >= kCounterMax)
+        else if (counters_saturated(n_free(x), n_fo(x), n_occ(x), n_of(x)))
           broken = "counter saturated";
         else if (n_fo(x) > n_free(x) || n_of(x) > n_occ(x))
           broken = "more switches than visits";

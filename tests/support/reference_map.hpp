@@ -72,7 +72,7 @@ class ReferenceMap {
   }
 
   bool begin_session() {
-    if (in_session_ || session_ >= 0xFFFFu) return false;
+    if (in_session_ || session_ >= map::kMaxSessionNumber) return false;
     ++session_;
     in_session_ = true;
     return true;
@@ -92,8 +92,8 @@ class ReferenceMap {
       } else {
         continue;
       }
-      if (n[0] == map::kCounterMax || n[1] == map::kCounterMax || n[2] == map::kCounterMax ||
-          n[3] == map::kCounterMax) {
+      if (n[0] == map::kVisitCounterMax || n[1] == map::kSwitchCounterMax ||
+          n[2] == map::kVisitCounterMax || n[3] == map::kSwitchCounterMax) {
         for (int i = 0; i < 4; ++i) n[i] >>= 1;
       }
     }
@@ -116,11 +116,12 @@ class ReferenceMap {
         return;
       }
       const Cell& c = it->second;
-      if (v.log_odds != c.log_odds || v.last_session != c.last_session ||
+      if (map::log_odds(v) != c.log_odds || map::last_session(v) != c.last_session ||
           map::n_free(v) != c.n[0] || map::n_fo(v) != c.n[1] || map::n_occ(v) != c.n[2] ||
           map::n_of(v) != c.n[3]) {
-        diff = "voxel " + str(k) + " differs: map lo=" + std::to_string(v.log_odds) +
-               " s=" + std::to_string(v.last_session) + " markov=" + std::to_string(v.markov) +
+        diff = "voxel " + str(k) + " differs: map lo=" + std::to_string(map::log_odds(v)) +
+               " s=" + std::to_string(map::last_session(v)) +
+               " history=" + std::to_string(map::history(v)) +
                ", reference lo=" + std::to_string(c.log_odds) +
                " s=" + std::to_string(c.last_session) + " n=" + std::to_string(c.n[0]) + "," +
                std::to_string(c.n[1]) + "," + std::to_string(c.n[2]) + "," + std::to_string(c.n[3]);

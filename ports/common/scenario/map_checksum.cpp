@@ -14,13 +14,12 @@ void put_le(std::uint8_t* out, std::uint32_t value, int bytes) {
 MapDigest digest(const map::DynamicMap& map) {
   MapDigest d;
   map.for_each_known_voxel([&d](const map::VoxelKey& key, const map::Voxel& v) {
-    std::uint8_t record[20];
+    std::uint8_t record[18];
     put_le(record + 0, static_cast<std::uint32_t>(key.x), 4);
     put_le(record + 4, static_cast<std::uint32_t>(key.y), 4);
     put_le(record + 8, static_cast<std::uint32_t>(key.z), 4);
-    put_le(record + 12, static_cast<std::uint16_t>(v.log_odds), 2);
-    put_le(record + 14, v.last_session, 2);
-    put_le(record + 16, v.markov, 4);
+    put_le(record + 12, static_cast<std::uint16_t>(v.occupancy), 2);
+    put_le(record + 14, map::history(v), 4);
     d.crc = crc32(record, sizeof record, d.crc);
     ++d.known;
     if (map::state_of(v) == map::VoxelState::kOccupied) ++d.occupied;

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 
+#include "core/map/voxel.hpp"
 #include "ports/linux/cli/command.hpp"
 #include "ports/linux/cli/progress.hpp"
 #include "ports/linux/explore/mission.hpp"
@@ -17,6 +18,9 @@
 
 namespace revisit::cli {
 namespace {
+
+// A mission cannot run more sessions than the map can number.
+constexpr int kMaxSessions = static_cast<int>(map::kMaxSessionNumber);
 
 struct Run {
   std::string id;     // folder name
@@ -43,7 +47,7 @@ std::vector<Run> thesis_runs(const std::vector<std::string>& envs) {
 }
 
 void declare(FlagSet& flags) {
-  flags.add_int("sessions", 100, "sessions per run (thesis: 100-150)", 1, 100000);
+  flags.add_int("sessions", 100, "sessions per run (thesis: 100-150)", 1, kMaxSessions);
   flags.add_string("envs", "empty-room,four-rooms,apartment", "comma-separated environments");
   flags.add_int("seed", 1, "seed of every run", 0, INT64_MAX);
   flags.add_double("sensor-noise", 0.0, "per-point range noise, sigma / voxel size", 0.0, 100.0);

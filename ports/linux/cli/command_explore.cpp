@@ -2,6 +2,7 @@
 // heat maps. Without flags: a one-minute demo in four-rooms with dynamic boxes.
 #include <cstdio>
 
+#include "core/map/voxel.hpp"
 #include "ports/linux/cli/command.hpp"
 #include "ports/linux/cli/progress.hpp"
 #include "ports/linux/explore/mission.hpp"
@@ -11,11 +12,14 @@
 namespace revisit::cli {
 namespace {
 
+// A mission cannot run more sessions than the map can number.
+constexpr int kMaxSessions = static_cast<int>(map::kMaxSessionNumber);
+
 void declare(FlagSet& flags) {
   flags.add_string("world", "four-rooms-dynamic",
                    "built-in world (empty-room, four-rooms, apartment, each also -dynamic) or a "
                    "world file");
-  flags.add_int("sessions", 24, "number of sessions", 1, 100000);
+  flags.add_int("sessions", 24, "number of sessions", 1, kMaxSessions);
   flags.add_enum("dynamic-gain", "on", {"on", "off", "gated"},
                  "the dynamic term of the information gain: thesis off/on, or gated (only where "
                  "the map saw changes, once per block and session, w_beta 200)");

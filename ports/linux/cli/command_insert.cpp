@@ -55,7 +55,7 @@ void declare(FlagSet& flags) {
   flags.add_enum("preset", "default", {"default", "fast"},
                  "sensor model preset (thesis Table 4.1)");
   flags.add_int("max-blocks", 0,
-                "block pool capacity (8^3 voxels, 4 KiB each); 0 = the box around all sensor "
+                "block pool capacity (8^3 voxels, 3 KiB each); 0 = the box around all sensor "
                 "origins grown by max range, at most 1048576",
                 0, 1 << 24);
   flags.add_output_file("out", "", "write the map (.rvm)");

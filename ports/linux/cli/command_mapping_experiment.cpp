@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/map/voxel.hpp"
 #include "ports/linux/cli/command.hpp"
 #include "ports/linux/cli/progress.hpp"
 #include "ports/linux/sim/builtin_worlds.hpp"
@@ -16,6 +17,9 @@
 
 namespace revisit::cli {
 namespace {
+
+// A mission cannot run more sessions than the map can number.
+constexpr int kMaxSessions = static_cast<int>(map::kMaxSessionNumber);
 
 namespace fs = std::filesystem;
 using sim::kLayerCount;
@@ -91,9 +95,9 @@ void declare(FlagSet& flags) {
   flags.add_bool(
       "table", false,
       "run every cell of thesis Table 4.2: presets x presence 15/50/85/100% x noise 0.5/1");
-  flags.add_int("sessions", 200, "sessions per run", 1, 65535);
+  flags.add_int("sessions", 200, "sessions per run", 1, kMaxSessions);
   flags.add_int("eval-from", 150, "first evaluated session (1-based); the last is --sessions", 1,
-                65535);
+                kMaxSessions);
   flags.add_int("scans-per-session", 4, "depth scans taken in every session", 1, 1000);
   flags.add_int("width", 64, "camera width in pixels (115 deg horizontal field of view)", 8, 4096);
   flags.add_int("height", 24, "camera height in pixels (60 deg vertical field of view)", 4, 4096);

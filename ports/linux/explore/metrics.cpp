@@ -134,7 +134,7 @@ void MissionMetrics::session_start(const map::DynamicMap& map, const sim::World&
     const bool true_occ = truth_[idx] == 1;
     ++compared;
     if (map_occ != true_occ) ++wrong;
-    if (v.last_session == 0) return;
+    if (map::last_session(v) == 0) return;
     if (map_occ) {
       const double e = double(map::p_of(v)) - (true_occ ? 0.0 : 1.0);
       brier_of_sum_ += e * e;
@@ -172,7 +172,7 @@ void MissionMetrics::session_end(const map::DynamicMap& map, int session, double
   std::uint64_t observed = 0;
   map.for_each_known_voxel([&](const map::VoxelKey& k, const map::Voxel& v) {
     std::size_t idx;
-    if (v.last_session != session || !index_of(k, &idx)) return;
+    if (map::last_session(v) != static_cast<std::uint32_t>(session) || !index_of(k, &idx)) return;
     seen[idx] = 1;
     ++visits_[idx];
     ++observed;

@@ -79,7 +79,7 @@ std::vector<ConfigParam> config_params(MissionConfig& c) {
   explore::ExplorerConfig& e = c.explorer;
   return {
       {"map.resolution_m", "voxel edge length, metres", T::kFloat, &c.map.resolution_m},
-      {"map.block_capacity", "8x8x8 voxel blocks in the map's fixed pool (4 KiB each)", T::kUint,
+      {"map.block_capacity", "8x8x8 voxel blocks in the map's fixed pool (3 KiB each)", T::kUint,
        &c.map.block_capacity},
       {"planner.nodes_per_replan", "tree size each replan grows to (thesis: 450)", T::kUint,
        &e.nodes_per_replan},

@@ -33,7 +33,7 @@ std::unique_ptr<octomap::OcTree> octree_from_map(const map::DynamicMap& map, Exp
     const octomap::OcTreeKey okey(static_cast<octomap::key_type>(kx),
                                   static_cast<octomap::key_type>(ky),
                                   static_cast<octomap::key_type>(kz));
-    tree->setNodeValue(okey, static_cast<float>(v.log_odds) / map::kLogOddsScale,
+    tree->setNodeValue(okey, static_cast<float>(map::log_odds(v)) / map::kLogOddsScale,
                        /*lazy_eval=*/true);
     ++local.voxels_written;
   });
