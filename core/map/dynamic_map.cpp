@@ -1279,11 +1279,13 @@ void DynamicMap::apply_masks(std::uint32_t slot, const std::uint64_t* miss,
   const std::int32_t lo_max = fixed_.max;
   std::uint64_t newly_known = 0;
   auto update = [&](Voxel& x, std::int32_t delta) {
-    // First update in this session: stamp it and keep the state it started in.
+    const bool was_unknown = x.occupancy == kUnknownOccupancy;
+    // First update in this session: stamp it and keep the state it started in (the stamp's
+    // high bits go into the occupancy word, so test for unknown before).
     if (session && last_session(x) != stamp) set_session(x, stamp, state_of(x));
     const std::int32_t word = x.occupancy;
     std::int32_t lo = word & ~kOccupancyLowMask;
-    if (word == kUnknownOccupancy) {
+    if (was_unknown) {
       ++newly_known;
       lo = 0;
     }

@@ -6,6 +6,7 @@
 
 #include "core/common/rng.hpp"
 #include "tests/map/map_test_util.hpp"
+#include "tests/support/map_invariants.hpp"
 
 namespace revisit::map {
 namespace {
@@ -227,6 +228,33 @@ TEST(Sessions, InsertOutsideASessionChangesOccupancyOnly) {
   session(m, kA, VoxelState::kFree);
   EXPECT_EQ(n_occ(m.info(kA).raw), 1u);
   EXPECT_EQ(n_of(m.info(kA).raw), 1u);
+}
+
+// Session numbers from 1024 on use the two bits below the log-odds: a voxel first observed in
+// such a session is still counted as new and starts from zero log-odds.
+TEST(Sessions, LateSessionNumbersKeepNewVoxelsExact) {
+  test::OwnedMap om(fast_config());
+  DynamicMap& m = om.map;
+  for (std::uint32_t last : {1023u, 1024u, 2047u, 3072u, kMaxSessionNumber - 1}) {
+    m.clear();
+    ASSERT_EQ(m.restore_session_counter(last), Status::kOk);
+    ASSERT_EQ(m.begin_session(), Status::kOk);
+    make_occupied(m, kA);
+    const Voxel v = m.info(kA).raw;
+    EXPECT_EQ(log_odds(v), m.fixed_log_odds().max) << last;
+    EXPECT_EQ(last_session(v), last + 1) << last;
+    EXPECT_EQ(session_start_state(v), VoxelState::kUnknown) << last;
+    std::uint64_t known = 0;
+    m.for_each_known_voxel([&](const VoxelKey&, const Voxel& x) {
+      ++known;
+      EXPECT_EQ(last_session(x), last + 1) << last;
+      EXPECT_GE(log_odds(x), m.fixed_log_odds().min) << last;
+    });
+    EXPECT_EQ(m.stats().known_voxels, known) << last;
+    EXPECT_EQ(revisit::test::check_map_invariants(m), "") << last;
+    ASSERT_EQ(m.end_session(), Status::kOk);
+    EXPECT_EQ(n_free(m.info(kA).raw) + n_occ(m.info(kA).raw), 0u) << last;
+  }
 }
 
 TEST(Sessions, EndWithoutBeginIsWrongState) {
