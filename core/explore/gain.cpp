@@ -68,7 +68,83 @@ struct GainEvaluator::Layout {
   std::uint32_t near_side = 0;    // voxels along x and along y
   std::uint32_t near_height = 0;  // voxels along z
   std::size_t near_bytes = 0;
+  std::size_t template_steps = 0;       // all rays' voxels to range (with a term grid)
+  std::size_t template_near_steps = 0;  // of those, within the near field
 };
+
+// The traversal state of one ray: its steps and the fixed-point times of the next boundary per
+// axis (where it is in the map or the grid is the walker's).
+struct GainEvaluator::RayState {
+  std::int32_t step[3];
+  RayTime tx, ty, tz, dtx, dty, dtz;
+  RayTime t = 0;
+  // One traversal step into the next voxel along the axis whose boundary comes first (ties:
+  // y before x, x or y before z). Masks, not branches: which axis comes first is unpredictable.
+  std::uint32_t advance() {
+    // Times stay below 2^62, so a difference's sign bit is the comparison, as a full mask.
+    const RayTime x_first = sign_mask(tx - ty);  // all ones when tx < ty
+    const RayTime t_xy = ty + ((tx - ty) & x_first);
+    const RayTime on_z = sign_mask(tz - t_xy);  // all ones when tz < t_xy
+    t = t_xy + ((tz - t_xy) & on_z);
+    const RayTime on_y = ~x_first & ~on_z;
+    tx += dtx & x_first & ~on_z;
+    ty += dty & on_y;
+    tz += dtz & on_z;
+    return static_cast<std::uint32_t>((on_z & 2u) | (on_y & 1u));
+  }
+};
+
+void GainEvaluator::setup_ray(const float dir[3], RaySetup* setup) {
+  // Components within 1e-9 of zero: the ray never crosses that axis' boundaries.
+  for (int a = 0; a < 3; ++a) {
+    const float d = dir[a];
+    const bool moves = d > 1.0e-9f || d < -1.0e-9f;
+    setup->step[a] = !moves ? 0 : (d > 0.0f ? 1 : -1);
+    setup->inv_dir[a] = moves ? 1.0f / d : 0.0f;
+    setup->t_delta[a] = to_ray_time(moves ? 1.0f / (d > 0.0f ? d : -d) : kRayTimeMax);
+  }
+}
+
+GainEvaluator::RayState GainEvaluator::ray_from(const RaySetup& setup, const float origin[3],
+                                                const std::int32_t okey[3]) {
+  RayState r;
+  RayTime t_max[3];
+  for (int a = 0; a < 3; ++a) {
+    r.step[a] = setup.step[a];
+    // To the first boundary ahead: the voxel's upper face going up, its lower face going down.
+    t_max[a] =
+        setup.step[a] == 0
+            ? setup.t_delta[a]
+            : to_ray_time((static_cast<float>(okey[a] + (setup.step[a] > 0 ? 1 : 0)) - origin[a]) *
+                          setup.inv_dir[a]);
+  }
+  r.tx = t_max[0];
+  r.ty = t_max[1];
+  r.tz = t_max[2];
+  r.dtx = setup.t_delta[0];
+  r.dty = setup.t_delta[1];
+  r.dtz = setup.t_delta[2];
+  return r;
+}
+
+namespace {
+// The walk enters the origin voxel at t = 0 and then takes every boundary crossing in time
+// order; a crossing on axis a happens at t0 + j * dt (exact: integer adds).
+std::uint32_t count_steps(const RayTime t0[3], const RayTime dt[3], RayTime end_t) {
+  if (end_t == 0) return 0;
+  std::uint64_t n = 1;
+  for (int a = 0; a < 3; ++a) {
+    if (end_t > t0[a]) n += (end_t - t0[a] - 1u) / dt[a] + 1u;
+  }
+  return static_cast<std::uint32_t>(n);
+}
+}  // namespace
+
+std::uint32_t GainEvaluator::steps_before(const RayState& r, std::uint64_t end_t) {
+  const RayTime t0[3] = {r.tx, r.ty, r.tz};
+  const RayTime dt[3] = {r.dtx, r.dty, r.dtz};
+  return count_steps(t0, dt, end_t);
+}
 
 bool GainEvaluator::layout(const GainConfig& c, float res, Layout* out) {
   if (!(res > 0.0f) || !std::isfinite(res)) return false;
@@ -126,6 +202,27 @@ bool GainEvaluator::layout(const GainConfig& c, float res, Layout* out) {
   const std::uint64_t height = 2u * std::uint64_t{half_z} + 1u;
   const std::uint64_t bytes = side * side * height;  // one byte per voxel
   if (bytes > c.max_near_field_bytes) return false;
+  out->template_steps = 0;
+  out->template_near_steps = 0;
+  if (c.term_grid_voxels > 0) {
+    // Every ray's voxels from the centre of the origin voxel, as the walk will take them.
+    const float inv_res = 1.0f / res;
+    const RayTime end_t = to_ray_time(c.range_m * inv_res - 1.0e-3f);
+    const RayTime near_t = to_ray_time(near * inv_res);
+    const float centre[3] = {0.5f, 0.5f, 0.5f};
+    const std::int32_t key[3] = {0, 0, 0};
+    for (std::uint32_t i = 0; i < n; ++i) {
+      float dir[3];
+      ray_direction(c, i, dir);
+      RaySetup setup;
+      setup_ray(dir, &setup);
+      const RayState r = ray_from(setup, centre, key);
+      const std::uint32_t steps = steps_before(r, end_t);
+      const std::uint32_t near_steps = steps_before(r, near_t);
+      out->template_steps += steps;
+      out->template_near_steps += near_steps < steps ? near_steps : steps;
+    }
+  }
   out->rays = n;
   out->window = window;
   out->near_radius_m = near;
@@ -142,7 +239,18 @@ std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolu
   return slack + sizeof(std::uint16_t) * l.rays + sizeof(float) * config.yaw_bins +
          sizeof(float) * (config.yaw_bins + l.window + 1) + l.near_bytes +
          sizeof(float) * kSigmaEntries + sizeof(RaySetup) * l.rays +
-         sizeof(VoxelTerms) * std::size_t{config.term_grid_voxels};
+         sizeof(VoxelTerms) * std::size_t{config.term_grid_voxels} + template_bytes(l);
+}
+
+std::size_t GainEvaluator::template_bytes(const Layout& l) {
+  if (l.template_steps == 0) return 0;
+  return 3 * 8 + sizeof(RayTemplate) * l.rays + 3 * sizeof(std::int16_t) * l.template_steps +
+         sizeof(std::int32_t) * (l.template_steps + l.template_near_steps);
+}
+
+std::size_t GainEvaluator::ray_template_bytes(const GainConfig& config, float resolution_m) {
+  Layout l;
+  return layout(config, resolution_m, &l) ? template_bytes(l) : 0;
 }
 
 Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryArena& arena) {
@@ -156,9 +264,18 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   RaySetup* ray_setup = arena.take_array<RaySetup>(l.rays);
   VoxelTerms* grid =
       config.term_grid_voxels > 0 ? arena.take_array<VoxelTerms>(config.term_grid_voxels) : nullptr;
+  const bool templates = l.template_steps > 0;
+  RayTemplate* ray_templates = templates ? arena.take_array<RayTemplate>(l.rays) : nullptr;
+  std::int16_t* step_xyz =
+      templates ? arena.take_array<std::int16_t>(3 * l.template_steps) : nullptr;
+  std::int32_t* step_grid = templates ? arena.take_array<std::int32_t>(l.template_steps) : nullptr;
+  std::int32_t* step_near =
+      templates ? arena.take_array<std::int32_t>(l.template_near_steps) : nullptr;
   if (ray_bin == nullptr || bins == nullptr || prefix == nullptr || near_field == nullptr ||
       sigma == nullptr || ray_setup == nullptr ||
-      (config.term_grid_voxels > 0 && grid == nullptr)) {
+      (config.term_grid_voxels > 0 && grid == nullptr) ||
+      (templates && (ray_templates == nullptr || step_xyz == nullptr || step_grid == nullptr ||
+                     step_near == nullptr))) {
     return Status::kCapacity;
   }
   config_ = config;
@@ -177,18 +294,46 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
     float dir[3];
     ray_direction(config, r, dir);
     ray_bin[r] = static_cast<std::uint16_t>(r / per_bin);
-    // What the traversal needs of the direction alone (components within 1e-9 of zero: the
-    // ray never crosses that axis' boundaries).
-    RaySetup& setup = ray_setup[r];
-    for (int a = 0; a < 3; ++a) {
-      const float d = dir[a];
-      const bool moves = d > 1.0e-9f || d < -1.0e-9f;
-      setup.step[a] = !moves ? 0 : (d > 0.0f ? 1 : -1);
-      setup.inv_dir[a] = moves ? 1.0f / d : 0.0f;
-      setup.t_delta[a] = to_ray_time(moves ? 1.0f / (d > 0.0f ? d : -d) : kRayTimeMax);
-    }
+    setup_ray(dir, &ray_setup[r]);  // what the traversal needs of the direction alone
   }
   ray_setup_ = ray_setup;
+  templates_ = ray_templates;
+  step_xyz_ = step_xyz;
+  step_grid_ = step_grid;
+  step_near_ = step_near;
+  template_stride_[1] = template_stride_[2] = 0;  // grid offsets not computed yet
+  if (templates) {
+    // The voxels of every ray from the centre of the origin voxel, in walk order.
+    const RayTime end_t = to_ray_time(config.range_m * inv_res_ - 1.0e-3f);
+    const RayTime near_t = to_ray_time(l.near_radius_m * inv_res_);
+    const float centre[3] = {0.5f, 0.5f, 0.5f};
+    const std::int32_t key[3] = {0, 0, 0};
+    const std::int32_t side = static_cast<std::int32_t>(near_side_);
+    std::uint32_t first = 0, near_first = 0;
+    for (std::uint32_t i = 0; i < l.rays; ++i) {
+      RayState r = ray_from(ray_setup[i], centre, key);
+      RayTemplate& t = ray_templates[i];
+      t.first = first;
+      t.near_first = near_first;
+      t.steps = steps_before(r, end_t);
+      t.t0[0] = r.tx;
+      t.t0[1] = r.ty;
+      t.t0[2] = r.tz;
+      t.full_end_t = end_t;
+      const std::uint32_t near_steps = steps_before(r, near_t);
+      t.near_steps = near_steps < t.steps ? near_steps : t.steps;
+      std::int32_t at[3] = {0, 0, 0};
+      for (std::uint32_t k = 0; k < t.steps; ++k) {
+        for (int a = 0; a < 3; ++a)
+          step_xyz[3 * (first + k) + a] = static_cast<std::int16_t>(at[a]);
+        if (k < t.near_steps) step_near[near_first + k] = at[0] + side * (at[1] + side * at[2]);
+        const std::uint32_t axis = r.advance();
+        at[axis] += r.step[axis];
+      }
+      first += t.steps;
+      near_first += t.near_steps;
+    }
+  }
   for (std::uint32_t d = 0; d < kSigmaEntries; ++d) {
     sigma[d] =
         1.0f / (1.0f + std::exp(-config.sigmoid_a * (static_cast<float>(d) - config.sigmoid_b)));
@@ -267,6 +412,18 @@ void GainEvaluator::build_term_grid(const VoxelSource& map) {
   grid_stride_[0] = 1;
   grid_stride_[1] = grid_dim_[0];
   grid_stride_[2] = grid_dim_[0] * grid_dim_[1];
+  if (templates_ != nullptr &&
+      (template_stride_[1] != grid_stride_[1] || template_stride_[2] != grid_stride_[2])) {
+    // The templates' steps as grid offsets (the bounds, hence the strides, rarely change).
+    std::uint32_t total = 0;
+    for (std::uint32_t i = 0; i < ray_count_; ++i) total += templates_[i].steps;
+    for (std::uint32_t k = 0; k < total; ++k) {
+      const std::int16_t* d = step_xyz_ + 3 * std::size_t{k};
+      step_grid_[k] = d[0] + grid_stride_[1] * d[1] + grid_stride_[2] * d[2];
+    }
+    template_stride_[1] = grid_stride_[1];
+    template_stride_[2] = grid_stride_[2];
+  }
   read_sessions(map);
   // Block by block: one look-up per block, then its voxels that lie in the grid.
   const std::int32_t* lo = grid_lo_;
@@ -380,12 +537,15 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   std::memset(near_field_, 0, near_bytes_);
   std::memset(bins_, 0, sizeof(float) * config_.yaw_bins);
 
-  const float origin[3] = {p.x * inv_res_, p.y * inv_res_, p.z * inv_res_};  // voxel units
-  const std::int32_t okey[3] = {floor_to_int(origin[0]), floor_to_int(origin[1]),
-                                floor_to_int(origin[2])};
+  // Rays leave from the centre of the position's voxel (so every view's rays enter the same
+  // voxel pattern, which the term grid's walk reads from per-ray templates).
+  const std::int32_t okey[3] = {floor_to_int(p.x * inv_res_), floor_to_int(p.y * inv_res_),
+                                floor_to_int(p.z * inv_res_)};
+  const float origin[3] = {static_cast<float>(okey[0]) + 0.5f, static_cast<float>(okey[1]) + 0.5f,
+                           static_cast<float>(okey[2]) + 0.5f};  // voxel units
   const float lo[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
   const float hi[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
-  const float pm[3] = {p.x, p.y, p.z};
+  const float pm[3] = {origin[0] * res_m_, origin[1] * res_m_, origin[2] * res_m_};
   if (grid_ready_) {
     grid_origin_index_ = (okey[0] - grid_lo_[0]) + (okey[1] - grid_lo_[1]) * grid_stride_[1] +
                          (okey[2] - grid_lo_[2]) * grid_stride_[2];
@@ -423,28 +583,6 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   stats_.voxel_steps += steps;
   return Status::kOk;
 }
-
-// The traversal state of one ray: its steps and the fixed-point times of the next boundary per
-// axis (where it is in the map or the grid is the walker's).
-struct GainEvaluator::RayState {
-  std::int32_t step[3];
-  RayTime tx, ty, tz, dtx, dty, dtz;
-  RayTime t = 0;
-  // One traversal step into the next voxel along the axis whose boundary comes first (ties:
-  // y before x, x or y before z). Masks, not branches: which axis comes first is unpredictable.
-  std::uint32_t advance() {
-    // Times stay below 2^62, so a difference's sign bit is the comparison, as a full mask.
-    const RayTime x_first = sign_mask(tx - ty);  // all ones when tx < ty
-    const RayTime t_xy = ty + ((tx - ty) & x_first);
-    const RayTime on_z = sign_mask(tz - t_xy);  // all ones when tz < t_xy
-    t = t_xy + ((tz - t_xy) & on_z);
-    const RayTime on_y = ~x_first & ~on_z;
-    tx += dtx & x_first & ~on_z;
-    ty += dty & on_y;
-    tz += dtz & on_z;
-    return static_cast<std::uint32_t>((on_z & 2u) | (on_y & 1u));
-  }
-};
 
 // Reads the voxels a ray enters from the map, block by block through the block cache.
 struct GainEvaluator::BlockWalker {
@@ -635,27 +773,73 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   return sum + dyn_sum;
 }
 
+// walk_ray on the term grid with the ray's voxels read from its template instead of stepped:
+// the same voxels in the same order, the same sums in the same order, so the same result. The
+// loads of one step no longer wait on the traversal of the steps before it.
+float GainEvaluator::walk_template(std::uint32_t ray, RayTime end_t, std::uint32_t* steps) {
+  const RayTemplate& tp = templates_[ray];
+  // Most rays run to range; only those the bounds cut count their steps.
+  std::uint32_t n_end = tp.steps;
+  if (end_t < tp.full_end_t) {
+    const std::uint32_t n = count_steps(tp.t0, ray_setup_[ray].t_delta, end_t);
+    if (n < n_end) n_end = n;
+  }
+  const std::uint32_t n_near = n_end < tp.near_steps ? n_end : tp.near_steps;
+  const VoxelTerms* const grid = grid_ + grid_origin_index_;
+  const std::int32_t* const at = step_grid_ + tp.first;
+  const std::int32_t* const near_at = step_near_ + tp.near_first;
+  std::uint8_t* const near = near_field_ + near_origin_index_;
+  const std::uint32_t inflation = config_.inflation_steps;
+  constexpr std::uint32_t kRingMask = kMaxInflation - 1u;
+  float ring[kMaxInflation];  // near steps' dynamic terms as added (0 where another ray held it)
+  float sum = 0.0f;
+  float dyn_sum = 0.0f;
+  // An occupied voxel at step k: the free voxels up to `inflation` steps before it carry no
+  // dynamic term; near-field claims of those that added one are given back.
+  auto cancel_before = [&](std::uint32_t k) {
+    for (std::uint32_t j = k > inflation ? k - inflation : 0u; j < k; ++j) {
+      if (j < n_near) {
+        const float d = ring[j & kRingMask];
+        dyn_sum -= d;
+        if (d != 0.0f) {
+          std::uint8_t& b = near[near_at[j]];
+          b = static_cast<std::uint8_t>(b & ~2u);
+        }
+      } else {
+        dyn_sum -= grid[at[j]].dyn;
+      }
+    }
+    *steps += k + 1u;
+    return sum + dyn_sum;
+  };
+  std::uint32_t k = 0;
+  for (; k < n_near; ++k) {
+    std::uint8_t& b = near[near_at[k]];
+    const std::uint32_t held = b;
+    b = static_cast<std::uint8_t>(held | 3u);
+    const VoxelTerms e = grid[at[k]];
+    sum += e.now * kKeep[held & 1u];
+    if (e.dyn < 0.0f) return cancel_before(k);
+    const float dyn = e.dyn * kKeep[(held >> 1) & 1u];
+    ring[k & kRingMask] = dyn;
+    dyn_sum += dyn;
+  }
+  for (; k < n_end; ++k) {
+    const VoxelTerms e = grid[at[k]];
+    sum += e.now;
+    if (e.dyn < 0.0f) return cancel_before(k);
+    dyn_sum += e.dyn;
+  }
+  *steps += n_end;
+  return sum + dyn_sum;
+}
+
 float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                               const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
-  const RaySetup& setup = ray_setup_[ray];
-  RayState r;
-  RayTime t_max[3];
-  for (int a = 0; a < 3; ++a) {
-    r.step[a] = setup.step[a];
-    // To the first boundary ahead: the voxel's upper face going up, its lower face going down.
-    t_max[a] =
-        setup.step[a] == 0
-            ? setup.t_delta[a]
-            : to_ray_time((static_cast<float>(okey[a] + (setup.step[a] > 0 ? 1 : 0)) - origin[a]) *
-                          setup.inv_dir[a]);
-  }
-  r.tx = t_max[0];
-  r.ty = t_max[1];
-  r.tz = t_max[2];
-  r.dtx = setup.t_delta[0];
-  r.dty = setup.t_delta[1];
-  r.dtz = setup.t_delta[2];
   const RayTime end_t = to_ray_time(t_end);
+  // The origin is a voxel centre, where the templates start.
+  if (grid_ready_ && templates_ != nullptr) return walk_template(ray, end_t, steps);
+  const RayState r = ray_from(ray_setup_[ray], origin, okey);
   if (grid_ready_) {
     GridWalker w{grid_, grid_origin_index_, {}};
     for (int a = 0; a < 3; ++a) w.grid_step[a] = r.step[a] * grid_stride_[a];

@@ -87,6 +87,8 @@ struct GainStats {
 class GainEvaluator {
  public:
   static std::size_t required_bytes(const GainConfig& config, float resolution_m);
+  // Of those, the rays' voxel templates the term grid's walk reads (0 without a term grid).
+  static std::size_t ray_template_bytes(const GainConfig& config, float resolution_m);
   // kInvalidArgument for a bad config (bins wider than 10 deg, window wider than the circle,
   // non-positive range/resolution, too large a near field); kCapacity if the arena is too small.
   Status init(const GainConfig& config, float resolution_m, MemoryArena& arena);
@@ -126,10 +128,19 @@ class GainEvaluator {
   float cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
                  const std::int32_t origin_key[3], float t_end, std::uint32_t* steps);
   struct RayState;
+  struct RaySetup;
   struct BlockWalker;
   struct GridWalker;
+  static void setup_ray(const float dir[3], RaySetup* setup);
+  // The traversal state at the start of a ray from `origin` (voxel units) in voxel `okey`.
+  static RayState ray_from(const RaySetup& setup, const float origin[3],
+                           const std::int32_t okey[3]);
+  // How many voxels the walk of r enters before end_t (closed form of its steps).
+  static std::uint32_t steps_before(const RayState& r, std::uint64_t end_t);
   template <class Walker>
   float walk_ray(Walker w, RayState r, std::uint64_t end_t, std::uint32_t* steps);
+  float walk_template(std::uint32_t ray, std::uint64_t end_t, std::uint32_t* steps);
+  static std::size_t template_bytes(const Layout& l);
   bool voxel_terms(const map::Voxel& v, bool dynamic_here, float* now, float* dyn) const;
   void build_term_grid(const VoxelSource& map);
   // The map's open and current session, and the stamp the open one gives voxels.
@@ -155,6 +166,21 @@ class GainEvaluator {
     std::int32_t step[3];      // -1, 0 or +1
   };
   RaySetup* ray_setup_ = nullptr;
+  // With a term grid: per ray, the voxels it enters from the centre of the origin voxel up to
+  // range, in walk order (steps first..first+steps-1 of the step arrays).
+  struct RayTemplate {
+    std::uint64_t t0[3];       // the walk's first boundary times from the centre (fixed point)
+    std::uint64_t full_end_t;  // the end time of a ray to range: `steps` voxels
+    std::uint32_t first;
+    std::uint32_t steps;
+    std::uint32_t near_first;  // its near-field steps in step_near_
+    std::uint32_t near_steps;  // steps inside the near field (a prefix of the ray's)
+  };
+  RayTemplate* templates_ = nullptr;
+  std::int16_t* step_xyz_ = nullptr;      // per step: x, y, z offset from the origin voxel
+  std::int32_t* step_grid_ = nullptr;     // per step: offset in the term grid
+  std::int32_t* step_near_ = nullptr;     // per near step: offset in the near field
+  std::int32_t template_stride_[3] = {};  // the grid strides step_grid_ holds offsets for
   std::uint16_t* ray_bin_ = nullptr;
   float* bins_ = nullptr;               // yaw_bins
   float* prefix_ = nullptr;             // yaw_bins + window_bins + 1

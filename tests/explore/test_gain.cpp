@@ -256,9 +256,17 @@ bool block_checked(const HandMap& m, const GainConfig& c, const VoxelKey& k) {
   return false;
 }
 
-// Gain of one view (yaw window starting at `first`) computed directly from the formula.
-float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec3f& o,
+// The centre of the voxel that holds p: where the evaluator's rays leave from.
+plan::Vec3f voxel_centre(const plan::Vec3f& p, float res) {
+  return {(std::floor(p.x / res) + 0.5f) * res, (std::floor(p.y / res) + 0.5f) * res,
+          (std::floor(p.z / res) + 0.5f) * res};
+}
+
+// Gain of one view (yaw window starting at `first`) computed directly from the formula, with the
+// rays leaving from the centre of p's voxel.
+float reference_view_gain(const HandMap& m, const GainConfig& c, const plan::Vec3f& p,
                           std::uint32_t first, std::uint32_t window) {
+  const plan::Vec3f o = voxel_centre(p, m.resolution_m());
   std::set<std::tuple<int, int, int>> seen;
   std::set<std::tuple<int, int, int>> dynamic_counted;
   float total = 0.0f;

@@ -157,11 +157,17 @@ TEST(GainTermGrid, NoGridWithoutCapacity) {
   EXPECT_FALSE(e.gain.term_grid_ready());
 }
 
-TEST(GainTermGrid, CostsEightBytesPerVoxel) {
+TEST(GainTermGrid, CostsEightBytesPerVoxelAndTheRayTemplates) {
   GainConfig c = room_config();
   const std::size_t with = GainEvaluator::required_bytes(c, 0.1f);
+  const std::size_t templates = GainEvaluator::ray_template_bytes(c, 0.1f);
+  // A ray's template: its voxels to range (about range / res x 1.5 of them), 10 bytes each.
+  const std::size_t rays = std::size_t{c.yaw_bins} * c.rays_per_bin * c.ray_rows;
+  EXPECT_GT(templates, rays * 10u * 70u);
+  EXPECT_LT(templates, rays * 14u * 125u);
   c.term_grid_voxels = 0;
-  EXPECT_EQ(with - GainEvaluator::required_bytes(c, 0.1f), 8u * 64u * 64u * 30u);
+  EXPECT_EQ(GainEvaluator::ray_template_bytes(c, 0.1f), 0u);
+  EXPECT_EQ(with - GainEvaluator::required_bytes(c, 0.1f), 8u * 64u * 64u * 30u + templates);
 }
 
 TEST(GainTermGrid, HoldAndEvaluateNeverAllocate) {
