@@ -333,6 +333,26 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
       first += t.steps;
       near_first += t.near_steps;
     }
+    // Every view enters the same voxel pattern, so which near-field voxels more than one ray
+    // enters is known now: a ray claims voxels only up to its last shared one, and walks the
+    // rest like the far field (a voxel no other ray enters needs no claim).
+    std::uint8_t* const count = near_field + (near_half_ * (1 + side) + near_half_z_ * side * side);
+    for (std::uint32_t i = 0; i < l.rays; ++i) {
+      const RayTemplate& t = ray_templates[i];
+      for (std::uint32_t k = 0; k < t.near_steps; ++k) {
+        std::uint8_t& c = count[step_near[t.near_first + k]];
+        if (c < 2) ++c;
+      }
+    }
+    for (std::uint32_t i = 0; i < l.rays; ++i) {
+      RayTemplate& t = ray_templates[i];
+      std::uint32_t shared = 0;
+      for (std::uint32_t k = 0; k < t.near_steps; ++k) {
+        if (count[step_near[t.near_first + k]] > 1) shared = k + 1;
+      }
+      t.near_steps = shared;
+    }
+    std::memset(near_field, 0, l.near_bytes);
   }
   for (std::uint32_t d = 0; d < kSigmaEntries; ++d) {
     sigma[d] =
