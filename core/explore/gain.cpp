@@ -465,14 +465,15 @@ void GainEvaluator::build_term_grid(const VoxelSource& map) {
           for (std::int32_t y = y0; y <= y1; ++y) {
             VoxelTerms* row = grid_ + ((z - lo[2]) * grid_stride_[2] +
                                        (y - lo[1]) * grid_stride_[1] + (x0 - lo[0]));
+            if (block == nullptr) {  // never observed: unknown throughout (most of the grid)
+              const VoxelTerms unknown{unknown_term_, 0.0f};
+              for (std::int32_t x = x0; x <= x1; ++x, ++row) *row = unknown;
+              continue;
+            }
+            const map::Voxel* row_voxels = block + (((y & 7) << 3) | ((z & 7) << 6));
             for (std::int32_t x = x0; x <= x1; ++x, ++row) {
-              float now = unknown_term_;
-              float dyn = 0.0f;
-              if (block != nullptr) {
-                const std::uint32_t local =
-                    static_cast<std::uint32_t>((x & 7) | ((y & 7) << 3) | ((z & 7) << 6));
-                if (voxel_terms(block[local], dynamic_here, &now, &dyn)) dyn = -1.0f;
-              }
+              float now, dyn;
+              if (voxel_terms(row_voxels[x & 7], dynamic_here, &now, &dyn)) dyn = -1.0f;
               *row = VoxelTerms{now, dyn};
             }
           }
