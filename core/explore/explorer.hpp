@@ -76,6 +76,11 @@ class Explorer {
   void arrived();
   // The last target was not reached: the next replan starts a fresh tree.
   void abandon();
+  // Whether the straight flight from `from` to `to` is free in the map as it is now (the edge
+  // checker the tree is grown with): a leg planned on an older map is checked again with it.
+  bool leg_free(const plan::Vec3f& from, const plan::Vec3f& to) {
+    return checker_->edge_free(from, to);
+  }
   // Gives no gain to nodes near `position` until the next session. kCapacity when full.
   Status blacklist(const plan::Vec3f& position);
   std::uint32_t blacklist_size() const { return blacklist_count_; }

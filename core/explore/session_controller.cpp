@@ -202,7 +202,27 @@ SessionState SessionController::step(Rng& rng) {
   const plan::Vec3f p = to_plan(pose.position);
   stats_.distance_m += plan::distance(p, last_position_);
   last_position_ = p;
-  scan_if_due(now);
+  const bool scanned = scan_if_due(now);
+  // A leg was planned on the map of its replan; what the scans since show may block it (an
+  // object that appeared since the last session). Check the rest of the leg after every scan
+  // and stop short of what blocks it. The trail back is not checked: it was flown.
+  if (scanned && (state_ == SessionState::kFlyingToTarget ||
+                  (state_ == SessionState::kReturning && !stats_.used_trail))) {
+    const plan::Vec3f goal = state_ == SessionState::kFlyingToTarget ? target_ : path_[path_index_];
+    if (!explorer_->leg_free(p, goal)) {
+      hal_.motion->stop();
+      push_trail(p);
+      ++stats_.legs_blocked;
+      if (state_ == SessionState::kFlyingToTarget) {
+        explorer_->abandon();
+        state_ = SessionState::kExploring;
+      } else {
+        home_attempts_ = 0;
+        state_ = SessionState::kPlanningHome;
+      }
+      return state_;
+    }
+  }
 
   switch (state_) {
     case SessionState::kSpinning: {
@@ -222,8 +242,8 @@ SessionState SessionController::step(Rng& rng) {
       } else if (stats_.replans >= config_.max_replans) {
         stats_.hit_replan_limit = true;
         start_return(pose, now);
-      } else if (stats_.trail_full) {
-        start_return(pose, now);
+      } else if (trail_count_ + trail_reserve() >= config_.trail_capacity) {
+        start_return(pose, now);  // keep room for the way home's legs
       } else {
         replan(pose, now, rng);
       }
@@ -346,9 +366,15 @@ void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, R
     return;
   }
   if (home_attempts_ < config_.home_search_attempts) return;  // retry next cycle
-  // Fall back on the flown trail, backwards (every leg of it was flown, so it is free).
-  log(hal::LogLevel::kWarn, "no path home found: flying the trail back");
+  // Fall back on the flown trail, backwards (every leg of it was flown, so it is free). A full
+  // trail has lost legs: flying it could cut through a wall, so stop here instead.
   push_trail(p);
+  if (stats_.trail_full) {
+    log(hal::LogLevel::kError, "no path home found and the trail is incomplete: stopping");
+    finish(SessionState::kFailed, now_us);
+    return;
+  }
+  log(hal::LogLevel::kWarn, "no path home found: flying the trail back");
   path_count_ = 0;
   for (std::uint32_t i = trail_count_; i-- > 0 && path_count_ < config_.path_capacity;) {
     if (i + 1 == trail_count_ && trail_[i] == p) continue;
@@ -377,6 +403,7 @@ void SessionController::command_waypoint(const hal::Pose& pose, std::uint64_t no
 
 void SessionController::follow_path(const hal::Pose& pose, std::uint64_t now_us) {
   if (hal_.motion->progress().reached) {
+    push_trail(to_plan(pose.position));  // a flown leg, which the trail may have to fly back
     ++path_index_;
     if (path_index_ < path_count_) {
       command_waypoint(pose, now_us);
@@ -394,6 +421,7 @@ void SessionController::follow_path(const hal::Pose& pose, std::uint64_t now_us)
   }
   if (seconds(leg_start_us_, now_us) <= config_.waypoint_timeout_s) return;
   hal_.motion->stop();
+  push_trail(to_plan(pose.position));  // stopped partway along a straight leg
   if (stats_.used_trail) {
     log(hal::LogLevel::kError, "stuck on the way home");
     finish(SessionState::kFailed, now_us);

@@ -31,7 +31,7 @@ struct SessionConfig {
   float home_tolerance_m = 0.3f;
   float waypoint_timeout_s = 20.0f;
   std::uint32_t path_capacity = 512;    // waypoints of a way home
-  std::uint32_t trail_capacity = 2048;  // flown polyline; when full, the session turns home
+  std::uint32_t trail_capacity = 2048;  // flown polyline; at 3/4 full, the session turns home
   // When the tree cannot grow (e.g. everything around is unknown), turn on the spot once per
   // session in this many steps to look around before giving up.
   std::uint32_t spin_steps = 4;
@@ -68,6 +68,7 @@ struct SessionStats {
   std::uint32_t targets_reached = 0;
   std::uint32_t targets_abandoned = 0;
   std::uint32_t blacklisted = 0;
+  std::uint32_t legs_blocked = 0;  // flights stopped: a new scan showed the leg ahead blocked
   std::uint32_t home_searches = 0;
   std::uint32_t spins = 0;
   bool returned_home = false;
@@ -132,6 +133,8 @@ class SessionController {
   void command_waypoint(const hal::Pose& pose, std::uint64_t now_us);
   void finish(SessionState final_state, std::uint64_t now_us);
   void push_trail(const plan::Vec3f& p);
+  // Trail points kept free while exploring for the legs of the way home.
+  std::uint32_t trail_reserve() const { return config_.trail_capacity / 4; }
   bool budget_spent(std::uint64_t now_us) const;
   void log(hal::LogLevel level, const char* message);
 

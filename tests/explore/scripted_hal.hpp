@@ -24,12 +24,15 @@ class ManualClock final : public hal::Clock {
 // Teleports (reached at once) unless stuck, then it stays where it is and never arrives.
 class ScriptedMotion final : public hal::Motion, public hal::PoseSource {
  public:
-  explicit ScriptedMotion(const hal::Pose& start) : pose_(start) {}
+  explicit ScriptedMotion(const hal::Pose& start) : pose_(start) { visit(start); }
   Status command(const hal::Pose& target) override {
     target_ = target;
     has_target_ = true;
     ++commands;
-    if (!stuck) pose_ = target;
+    if (!stuck) {
+      pose_ = target;  // a straight flight from the last position
+      visit(target);
+    }
     return Status::kOk;
   }
   void stop() override { target_ = pose_; }
@@ -50,12 +53,27 @@ class ScriptedMotion final : public hal::Motion, public hal::PoseSource {
     if (stamp_us != nullptr) *stamp_us = 0;
     return Status::kOk;
   }
-  void place(const hal::Pose& p) { pose_ = p; }
+  void place(const hal::Pose& p) {
+    pose_ = p;
+    visit(p);
+  }
 
   bool stuck = false;
   int commands = 0;
+  // Where it has been, in order (fixed capacity: no allocation while a session runs); the legs
+  // flown are the straight lines between consecutive entries.
+  static constexpr int kMaxVisits = 4096;
+  hal::Vec3f visited[kMaxVisits];
+  int visits = 0;
 
  private:
+  void visit(const hal::Pose& p) {
+    if (visits > 0 && visited[visits - 1].x == p.position.x &&
+        visited[visits - 1].y == p.position.y && visited[visits - 1].z == p.position.z) {
+      return;
+    }
+    if (visits < kMaxVisits) visited[visits++] = p.position;
+  }
   hal::Pose pose_;
   hal::Pose target_;
   bool has_target_ = false;
@@ -91,8 +109,11 @@ class BlindSensor final : public hal::DepthSensor {
 // Every edge free, or every edge blocked once `block_all` is set.
 class SwitchChecker final : public plan::EdgeChecker {
  public:
-  bool edge_free(const plan::Vec3f&, const plan::Vec3f&) override { return !block_all; }
+  bool edge_free(const plan::Vec3f& a, const plan::Vec3f& b) override {
+    return !block_all && plan::distance(a, b) <= max_edge_m;
+  }
   bool block_all = false;
+  float max_edge_m = 1.0e9f;  // longer edges are blocked (forces paths of several legs)
 };
 
 }  // namespace revisit::test

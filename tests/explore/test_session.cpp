@@ -58,6 +58,8 @@ struct Rig {
   map::DynamicMap dmap;
   Explorer explorer;
   SessionController controller;
+  int counter = 0;  // for on_step's own use
+  int mark = 0;
   Rng rng{3};
   std::vector<SessionState> states;
   void (*on_step)(Rig&) = nullptr;
@@ -160,6 +162,76 @@ TEST(Session, NoPathHomeFallsBackOnTheFlownTrail) {
   EXPECT_TRUE(s.used_trail);
   EXPECT_EQ(s.home_searches, rig.controller.config().home_search_attempts);
   EXPECT_TRUE(s.returned_home);
+}
+
+// Whether a -> b is a leg the motion flew among its first `visits` places (consecutive ones,
+// either direction).
+bool flown_leg(const test::ScriptedMotion& m, int visits, const plan::Vec3f& a,
+               const plan::Vec3f& b) {
+  auto same = [](const hal::Vec3f& v, const plan::Vec3f& p) {
+    return v.x == p.x && v.y == p.y && v.z == p.z;
+  };
+  if (a.x == b.x && a.y == b.y && a.z == b.z) return true;
+  for (int i = 0; i + 1 < visits; ++i) {
+    if ((same(m.visited[i], a) && same(m.visited[i + 1], b)) ||
+        (same(m.visited[i], b) && same(m.visited[i + 1], a))) {
+      return true;
+    }
+  }
+  return false;
+}
+
+// The way home starts on a planned path, gets stuck partway and no new path is found: the trail
+// flown back must hold the legs of the path too (a trail without them cut through walls in a
+// simulated mission).
+TEST(Session, TheTrailFlownBackHoldsOnlyLegsThatWereFlown) {
+  Rig rig(short_session());
+  rig.on_step = [](Rig& r) {
+    const SessionState s = r.controller.state();
+    if (s == SessionState::kPlanningHome) r.checker.max_edge_m = 0.5f;  // a way home of legs
+    if (s == SessionState::kReturning && !r.controller.stats().used_trail) {
+      if (++r.counter == 3) {  // two waypoints into the planned way home
+        r.motion.stuck = true;
+        r.checker.block_all = true;  // no new path home from here
+      }
+    }
+    // Free again once it gave up on the planned way (so the trail's first leg can be flown);
+    // what it flew before the trail is what the trail may hold.
+    if (s == SessionState::kPlanningHome && r.checker.block_all) {
+      r.motion.stuck = false;
+      r.mark = r.motion.visits;
+    }
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  const SessionStats& st = rig.controller.stats();
+  ASSERT_TRUE(st.used_trail);
+  ASSERT_GE(rig.counter, 3);
+  const plan::Vec3f* trail = rig.controller.trail();
+  ASSERT_GE(rig.controller.trail_size(), 2u);
+  for (std::uint32_t i = 0; i + 1 < rig.controller.trail_size(); ++i) {
+    EXPECT_TRUE(flown_leg(rig.motion, rig.mark, trail[i], trail[i + 1])) << "trail leg " << i;
+  }
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+}
+
+// A leg planned on an older map, then a scan shows it blocked (an object that appeared since
+// the last session): the flight stops there and the explorer plans again.
+TEST(Session, AScanThatBlocksTheLegAheadStopsTheFlight) {
+  Rig rig(short_session());
+  rig.motion.stuck = true;  // the flight to the target takes a while
+  rig.on_step = [](Rig& r) {
+    if (r.controller.state() == SessionState::kFlyingToTarget && r.counter++ == 0) {
+      r.checker.block_all = true;  // what the next scan shows
+    }
+    if (r.controller.stats().legs_blocked > 0) r.checker.block_all = false;  // elsewhere is free
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  const SessionStats& st = rig.controller.stats();
+  EXPECT_EQ(st.legs_blocked, 1u);
+  EXPECT_GE(st.replans, 2u);                               // planned again from where it stopped
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);  // it never left home
 }
 
 TEST(Session, StuckOnTheWayHomeFailsAndStillClosesTheMapSession) {
