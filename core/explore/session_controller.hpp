@@ -83,6 +83,10 @@ struct SessionStats {
 // The session state machine (thesis §4.2): begin at home -> explore (replan, fly to the first
 // node of the best branch, repeat) until the time or distance budget -> plan home with the
 // goal-biased search (bounded attempts; then fly the trail backwards) -> at home end_session().
+// After every scan the rest of the leg being flown (to the target, or to the next waypoint of
+// a planned way home) is checked against the updated map, and the flight stops where a new
+// observation blocks it. The trail is every point the flight turned or stopped at, so each of
+// its legs was flown; a trail that ran out of room is never flown back.
 // It talks only to the HAL (sensor, pose, motion, clock, log), the map and the explorer; the
 // port calls step() once per control cycle and changes the world between sessions.
 // No allocation after init: scan buffer, path and trail come from the arena.
