@@ -68,7 +68,7 @@ struct SessionStats {
   std::uint32_t targets_reached = 0;
   std::uint32_t targets_abandoned = 0;
   std::uint32_t blacklisted = 0;
-  std::uint32_t legs_blocked = 0;  // flights stopped: a new scan showed the leg ahead blocked
+  std::uint32_t legs_blocked = 0;  // flights stopped: a later scan showed the leg ahead blocked
   std::uint32_t home_searches = 0;
   std::uint32_t spins = 0;
   bool returned_home = false;
