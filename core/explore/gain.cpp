@@ -244,7 +244,7 @@ std::size_t GainEvaluator::required_bytes(const GainConfig& config, float resolu
 
 std::size_t GainEvaluator::template_bytes(const Layout& l) {
   if (l.template_steps == 0) return 0;
-  return 3 * 8 + sizeof(RayTemplate) * l.rays + 3 * sizeof(std::int16_t) * l.template_steps +
+  return 3 * 8 + sizeof(RayTemplate) * l.rays +
          sizeof(std::int32_t) * (l.template_steps + l.template_near_steps);
 }
 
@@ -266,16 +266,13 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
       config.term_grid_voxels > 0 ? arena.take_array<VoxelTerms>(config.term_grid_voxels) : nullptr;
   const bool templates = l.template_steps > 0;
   RayTemplate* ray_templates = templates ? arena.take_array<RayTemplate>(l.rays) : nullptr;
-  std::int16_t* step_xyz =
-      templates ? arena.take_array<std::int16_t>(3 * l.template_steps) : nullptr;
   std::int32_t* step_grid = templates ? arena.take_array<std::int32_t>(l.template_steps) : nullptr;
   std::int32_t* step_near =
       templates ? arena.take_array<std::int32_t>(l.template_near_steps) : nullptr;
   if (ray_bin == nullptr || bins == nullptr || prefix == nullptr || near_field == nullptr ||
       sigma == nullptr || ray_setup == nullptr ||
       (config.term_grid_voxels > 0 && grid == nullptr) ||
-      (templates && (ray_templates == nullptr || step_xyz == nullptr || step_grid == nullptr ||
-                     step_near == nullptr))) {
+      (templates && (ray_templates == nullptr || step_grid == nullptr || step_near == nullptr))) {
     return Status::kCapacity;
   }
   config_ = config;
@@ -298,11 +295,12 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   }
   ray_setup_ = ray_setup;
   templates_ = ray_templates;
-  step_xyz_ = step_xyz;
   step_grid_ = step_grid;
   step_near_ = step_near;
-  template_stride_[1] = template_stride_[2] = 0;  // grid offsets not computed yet
-  if (templates) {
+  grid_ = grid;
+  grid_capacity_ = config.term_grid_voxels;
+  grid_fits_ = grid != nullptr && term_grid_geometry();
+  if (templates && grid_fits_) {
     // The voxels of every ray from the centre of the origin voxel, in walk order.
     const RayTime end_t = to_ray_time(config.range_m * inv_res_ - 1.0e-3f);
     const RayTime near_t = to_ray_time(l.near_radius_m * inv_res_);
@@ -324,8 +322,7 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
       t.near_steps = near_steps < t.steps ? near_steps : t.steps;
       std::int32_t at[3] = {0, 0, 0};
       for (std::uint32_t k = 0; k < t.steps; ++k) {
-        for (int a = 0; a < 3; ++a)
-          step_xyz[3 * (first + k) + a] = static_cast<std::int16_t>(at[a]);
+        step_grid[first + k] = at[0] + grid_stride_[1] * at[1] + grid_stride_[2] * at[2];
         if (k < t.near_steps) step_near[near_first + k] = at[0] + side * (at[1] + side * at[2]);
         const std::uint32_t axis = r.advance();
         at[axis] += r.step[axis];
@@ -375,8 +372,6 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   prefix_ = prefix;
   near_field_ = near_field;
   sigma_table_ = sigma;
-  grid_ = grid;
-  grid_capacity_ = config.term_grid_voxels;
   grid_ready_ = false;
   stats_ = GainStats{};
   return Status::kOk;
@@ -407,9 +402,7 @@ void GainEvaluator::release_map() {
   grid_ready_ = false;
 }
 
-void GainEvaluator::build_term_grid(const VoxelSource& map) {
-  grid_ready_ = false;
-  if (grid_ == nullptr || map.resolution_m() != res_m_) return;
+bool GainEvaluator::term_grid_geometry() {
   const float lo_m[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
   const float hi_m[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
   std::uint64_t voxels = 1;
@@ -418,31 +411,25 @@ void GainEvaluator::build_term_grid(const VoxelSource& map) {
     const double hi = std::floor(static_cast<double>(hi_m[a]) / static_cast<double>(res_m_)) + 1.0;
     if (!(hi - lo + 1.0 <= static_cast<double>(grid_capacity_)) ||
         !(lo >= -static_cast<double>(map::kMaxVoxelCoord))) {
-      ++stats_.term_grid_too_small;
-      return;
+      return false;
     }
     grid_lo_[a] = static_cast<std::int32_t>(lo);
     grid_dim_[a] = static_cast<std::int32_t>(hi - lo + 1.0);
     voxels *= static_cast<std::uint64_t>(grid_dim_[a]);
   }
-  if (voxels > grid_capacity_) {
-    ++stats_.term_grid_too_small;
-    return;
-  }
+  if (voxels > grid_capacity_) return false;
   grid_stride_[0] = 1;
   grid_stride_[1] = grid_dim_[0];
   grid_stride_[2] = grid_dim_[0] * grid_dim_[1];
-  if (templates_ != nullptr &&
-      (template_stride_[1] != grid_stride_[1] || template_stride_[2] != grid_stride_[2])) {
-    // The templates' steps as grid offsets (the bounds, hence the strides, rarely change).
-    std::uint32_t total = 0;
-    for (std::uint32_t i = 0; i < ray_count_; ++i) total += templates_[i].steps;
-    for (std::uint32_t k = 0; k < total; ++k) {
-      const std::int16_t* d = step_xyz_ + 3 * std::size_t{k};
-      step_grid_[k] = d[0] + grid_stride_[1] * d[1] + grid_stride_[2] * d[2];
-    }
-    template_stride_[1] = grid_stride_[1];
-    template_stride_[2] = grid_stride_[2];
+  return true;
+}
+
+void GainEvaluator::build_term_grid(const VoxelSource& map) {
+  grid_ready_ = false;
+  if (grid_ == nullptr || map.resolution_m() != res_m_) return;
+  if (!grid_fits_) {
+    ++stats_.term_grid_too_small;
+    return;
   }
   read_sessions(map);
   // Block by block: one look-up per block, then its voxels that lie in the grid.
@@ -607,7 +594,6 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
 
 // Reads the voxels a ray enters from the map, block by block through the block cache.
 struct GainEvaluator::BlockWalker {
-  static constexpr bool kSkipsUnknownBlocks = true;
   GainEvaluator* self;
   const VoxelSource* map;
   const map::Voxel* block;
@@ -645,22 +631,6 @@ struct GainEvaluator::BlockWalker {
       return false;
     }
     return self->voxel_terms(block[local], dynamic_here, now, dyn);
-  }
-};
-
-// Reads the voxels a ray enters from the term grid built by hold_map().
-struct GainEvaluator::GridWalker {
-  static constexpr bool kSkipsUnknownBlocks = false;
-  const VoxelTerms* grid;
-  std::int32_t index;
-  std::int32_t grid_step[3];
-
-  void move(std::uint32_t axis) { index += grid_step[axis]; }
-  bool terms(float* now, float* dyn) const {
-    const VoxelTerms e = grid[index];
-    *now = e.now;
-    *dyn = e.dyn;
-    return e.dyn < 0.0f;
   }
 };
 
@@ -760,26 +730,24 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   }
   // Beyond the near field no voxel is shared: nothing to claim.
   while (r.t < end_t) {
-    if constexpr (Walker::kSkipsUnknownBlocks) {
-      if (w.in_unknown_block()) {
-        // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
-        // without reading any.
-        std::uint32_t k = 0;
-        bool left = false;
-        do {
-          ++k;
-          left = w.move_in_block(r.advance());
-        } while (!left && r.t < end_t);
-        const std::int32_t first = n + 1;
-        n += static_cast<std::int32_t>(k);
-        sum += unknown_term * static_cast<float>(k);
-        // The skipped steps hold no dynamic term.
-        for (std::int32_t s = n - inflation + 1 > first ? n - inflation + 1 : first; s <= n; ++s) {
-          ring[static_cast<std::uint32_t>(s) & kRingMask] = 0.0f;
-        }
-        if (left && r.t < end_t) w.enter_block();
-        continue;
+    if (w.in_unknown_block()) {
+      // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
+      // without reading any.
+      std::uint32_t k = 0;
+      bool left = false;
+      do {
+        ++k;
+        left = w.move_in_block(r.advance());
+      } while (!left && r.t < end_t);
+      const std::int32_t first = n + 1;
+      n += static_cast<std::int32_t>(k);
+      sum += unknown_term * static_cast<float>(k);
+      // The skipped steps hold no dynamic term.
+      for (std::int32_t s = n - inflation + 1 > first ? n - inflation + 1 : first; s <= n; ++s) {
+        ring[static_cast<std::uint32_t>(s) & kRingMask] = 0.0f;
       }
+      if (left && r.t < end_t) w.enter_block();
+      continue;
     }
     ++n;
     float now, dyn;
@@ -794,9 +762,10 @@ float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t
   return sum + dyn_sum;
 }
 
-// walk_ray on the term grid with the ray's voxels read from its template instead of stepped:
-// the same voxels in the same order, the same sums in the same order, so the same result. The
-// loads of one step no longer wait on the traversal of the steps before it.
+// A ray on the term grid, its voxels read from its template instead of stepped: the same voxels
+// in the same order as walk_ray on the blocks, and the same sums up to rounding (walk_ray adds
+// the voxels of an unobserved block at once). No load waits on the traversal of the steps
+// before it.
 float GainEvaluator::walk_template(std::uint32_t ray, RayTime end_t, std::uint32_t* steps) {
   const RayTemplate& tp = templates_[ray];
   // Most rays run to range; only those the bounds cut count their steps.
@@ -859,13 +828,8 @@ float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const f
                               const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
   const RayTime end_t = to_ray_time(t_end);
   // The origin is a voxel centre, where the templates start.
-  if (grid_ready_ && templates_ != nullptr) return walk_template(ray, end_t, steps);
+  if (grid_ready_) return walk_template(ray, end_t, steps);
   const RayState r = ray_from(ray_setup_[ray], origin, okey);
-  if (grid_ready_) {
-    GridWalker w{grid_, grid_origin_index_, {}};
-    for (int a = 0; a < 3; ++a) w.grid_step[a] = r.step[a] * grid_stride_[a];
-    return walk_ray(w, r, end_t, steps);
-  }
   BlockWalker w{this,
                 &map,
                 origin_block_,

@@ -130,7 +130,6 @@ class GainEvaluator {
   struct RayState;
   struct RaySetup;
   struct BlockWalker;
-  struct GridWalker;
   static void setup_ray(const float dir[3], RaySetup* setup);
   // The traversal state at the start of a ray from `origin` (voxel units) in voxel `okey`.
   static RayState ray_from(const RaySetup& setup, const float origin[3],
@@ -143,6 +142,8 @@ class GainEvaluator {
   static std::size_t template_bytes(const Layout& l);
   bool voxel_terms(const map::Voxel& v, bool dynamic_here, float* now, float* dyn) const;
   void build_term_grid(const VoxelSource& map);
+  // The term grid's extent and strides for the bounds (fixed at init); false if it does not fit.
+  bool term_grid_geometry();
   // The map's open and current session, and the stamp the open one gives voxels.
   void read_sessions(const VoxelSource& map);
   void forget_blocks();
@@ -177,10 +178,9 @@ class GainEvaluator {
     std::uint32_t near_steps;  // steps inside the near field (a prefix of the ray's)
   };
   RayTemplate* templates_ = nullptr;
-  std::int16_t* step_xyz_ = nullptr;      // per step: x, y, z offset from the origin voxel
-  std::int32_t* step_grid_ = nullptr;     // per step: offset in the term grid
-  std::int32_t* step_near_ = nullptr;     // per near step: offset in the near field
-  std::int32_t template_stride_[3] = {};  // the grid strides step_grid_ holds offsets for
+  std::int32_t* step_grid_ = nullptr;  // per step: offset in the term grid
+  std::int32_t* step_near_ = nullptr;  // per near step: offset in the near field
+
   std::uint16_t* ray_bin_ = nullptr;
   float* bins_ = nullptr;               // yaw_bins
   float* prefix_ = nullptr;             // yaw_bins + window_bins + 1
@@ -219,6 +219,7 @@ class GainEvaluator {
   VoxelTerms* grid_ = nullptr;
   std::size_t grid_capacity_ = 0;
   bool grid_ready_ = false;
+  bool grid_fits_ = false;  // the bounds' voxels fit the term grid
   std::int32_t grid_lo_[3] = {};
   std::int32_t grid_dim_[3] = {};
   std::int32_t grid_stride_[3] = {};

@@ -161,10 +161,12 @@ TEST(GainTermGrid, CostsEightBytesPerVoxelAndTheRayTemplates) {
   GainConfig c = room_config();
   const std::size_t with = GainEvaluator::required_bytes(c, 0.1f);
   const std::size_t templates = GainEvaluator::ray_template_bytes(c, 0.1f);
-  // A ray's template: its voxels to range (about range / res x 1.5 of them), 10 bytes each.
+  // A ray's template: its voxels to range (range / res to sqrt(3) x as many), a grid offset
+  // each and a near-field offset for those in the near field.
   const std::size_t rays = std::size_t{c.yaw_bins} * c.rays_per_bin * c.ray_rows;
-  EXPECT_GT(templates, rays * 10u * 70u);
-  EXPECT_LT(templates, rays * 14u * 125u);
+  const std::size_t voxels_to_range = static_cast<std::size_t>(c.range_m / 0.1f);
+  EXPECT_GT(templates, rays * 4u * voxels_to_range);
+  EXPECT_LT(templates, rays * (8u * 2u * voxels_to_range + 64u));
   c.term_grid_voxels = 0;
   EXPECT_EQ(GainEvaluator::ray_template_bytes(c, 0.1f), 0u);
   EXPECT_EQ(with - GainEvaluator::required_bytes(c, 0.1f), 8u * 64u * 64u * 30u + templates);
