@@ -379,6 +379,7 @@ void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, R
   for (std::uint32_t i = trail_count_; i-- > 0 && path_count_ < config_.path_capacity;) {
     if (i + 1 == trail_count_ && trail_[i] == p) continue;
     path_[path_count_++] = trail_[i];
+    trail_resume_ = i + 1;  // flown back to trail_[i]: the trail then ends there
   }
   if (path_count_ == 0) {
     finish(SessionState::kFailed, now_us);
@@ -403,13 +404,17 @@ void SessionController::command_waypoint(const hal::Pose& pose, std::uint64_t no
 
 void SessionController::follow_path(const hal::Pose& pose, std::uint64_t now_us) {
   if (hal_.motion->progress().reached) {
-    push_trail(to_plan(pose.position));  // a flown leg, which the trail may have to fly back
+    // A leg of a planned way home, which the trail may have to fly back; flying the trail back
+    // retraces it instead.
+    if (!stats_.used_trail) push_trail(to_plan(pose.position));
     ++path_index_;
     if (path_index_ < path_count_) {
       command_waypoint(pose, now_us);
       return;
     }
-    // End of the path: home, or plan again from here.
+    // End of the path: home, or plan again from here (after a part of the trail, from where it
+    // now ends).
+    if (stats_.used_trail) trail_count_ = trail_resume_;
     const plan::Vec3f home = to_plan(config_.home.position);
     if (plan::distance(to_plan(pose.position), home) <= config_.home_tolerance_m) {
       finish(SessionState::kDone, now_us);

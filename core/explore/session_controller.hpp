@@ -156,6 +156,7 @@ class SessionController {
   std::uint32_t path_index_ = 0;
   plan::Vec3f* trail_ = nullptr;
   std::uint32_t trail_count_ = 0;
+  std::uint32_t trail_resume_ = 0;  // trail length once the trail flown back is at its end
 
   SessionState state_ = SessionState::kIdle;
   SessionStats stats_{};

@@ -60,6 +60,7 @@ struct Rig {
   SessionController controller;
   int counter = 0;  // for on_step's own use
   int mark = 0;
+  std::vector<plan::Vec3f> saved_trail;
   Rng rng{3};
   std::vector<SessionState> states;
   void (*on_step)(Rig&) = nullptr;
@@ -201,18 +202,47 @@ TEST(Session, TheTrailFlownBackHoldsOnlyLegsThatWereFlown) {
       r.motion.stuck = false;
       r.mark = r.motion.visits;
     }
+    if (r.controller.stats().used_trail && r.saved_trail.empty()) {  // the trail as flown back
+      r.saved_trail.assign(r.controller.trail(), r.controller.trail() + r.controller.trail_size());
+    }
   };
   ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
   rig.run();
   const SessionStats& st = rig.controller.stats();
   ASSERT_TRUE(st.used_trail);
   ASSERT_GE(rig.counter, 3);
-  const plan::Vec3f* trail = rig.controller.trail();
-  ASSERT_GE(rig.controller.trail_size(), 2u);
-  for (std::uint32_t i = 0; i + 1 < rig.controller.trail_size(); ++i) {
+  const std::vector<plan::Vec3f>& trail = rig.saved_trail;
+  ASSERT_GE(trail.size(), 2u);
+  for (std::size_t i = 0; i + 1 < trail.size(); ++i) {
     EXPECT_TRUE(flown_leg(rig.motion, rig.mark, trail[i], trail[i + 1])) << "trail leg " << i;
   }
   EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+}
+
+// A trail longer than the path buffer is flown back a buffer at a time, each part from where
+// the last one ended, all the way home.
+TEST(Session, ALongTrailIsFlownBackInParts) {
+  SessionConfig c = short_session();
+  c.path_capacity = 2;
+  Rig rig(c);
+  rig.on_step = [](Rig& r) {
+    if (r.controller.state() == SessionState::kPlanningHome && !r.checker.block_all) {
+      r.checker.block_all = true;  // never a planned way home
+      r.mark = r.motion.visits;
+      r.counter = static_cast<int>(r.controller.trail_size());
+    }
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  ASSERT_GT(rig.counter, 4);  // more trail points than one buffer holds
+  EXPECT_TRUE(rig.controller.stats().used_trail);
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  // Flown back: the places visited after the turn home are the trail's, in reverse.
+  for (int i = rig.mark; i < rig.motion.visits; ++i) {
+    const hal::Vec3f& v = rig.motion.visited[i];
+    const plan::Vec3f& t = rig.controller.trail()[rig.counter - 2 - (i - rig.mark)];
+    EXPECT_TRUE(v.x == t.x && v.y == t.y && v.z == t.z) << "visit " << i;
+  }
 }
 
 // A leg planned on an older map, then a scan shows it blocked (an object that appeared since
