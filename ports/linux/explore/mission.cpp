@@ -177,6 +177,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     rec.spins = st.spins;
     rec.returned_home = st.returned_home && !rec.timed_out;
     rec.used_trail = st.used_trail;
+    rec.legs_blocked = st.legs_blocked;
     rec.ended_no_gain = st.ended_no_gain;
     rec.state = rec.timed_out ? "timed out" : explore::session_state_name(controller->state());
     rec.collisions = drone.stats().collisions - collisions_before;

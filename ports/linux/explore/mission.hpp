@@ -14,7 +14,8 @@ struct SessionRecord {
   int session = 0;
   double duration_s = 0, explore_s = 0, distance_m = 0;
   unsigned replans = 0, scans = 0, collisions = 0, targets_reached = 0, targets_abandoned = 0,
-           blacklisted = 0, home_searches = 0, spins = 0;
+           blacklisted = 0, home_searches = 0, spins = 0,
+           legs_blocked = 0;  // flights stopped because a scan showed the leg blocked
   bool returned_home = false, used_trail = false, ended_no_gain = false, timed_out = false;
   std::uint64_t known_voxels = 0;     // map voxels known at the end of the session
   std::uint64_t observed_voxels = 0;  // grid voxels observed in the session

@@ -124,6 +124,7 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
       << ", \"blacklisted\": " << s.blacklisted << ", \"home_searches\": " << s.home_searches
       << ", \"returned_home\": " << (s.returned_home ? "true" : "false")
       << ", \"used_trail\": " << (s.used_trail ? "true" : "false")
+      << ", \"legs_blocked\": " << s.legs_blocked
       << ", \"ended_no_gain\": " << (s.ended_no_gain ? "true" : "false")
       << ", \"known_voxels\": " << s.known_voxels << ", \"explored_m3\": " << num(s.explored_m3)
       << ", \"observed_voxels\": " << s.observed_voxels
@@ -191,15 +192,16 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
   {
     std::ofstream f(dir + "/sessions.csv");
     f << "session,duration_s,explore_s,distance_m,replans,collisions,returned_home,ended_no_gain,"
-         "used_trail,known_voxels,observed_voxels,staleness_at_start,regions_visited\n";
+         "used_trail,legs_blocked,known_voxels,observed_voxels,staleness_at_start,regions_"
+         "visited\n";
     for (const SessionRecord& s : r.records) {
       std::string regions;
       for (const std::string& g : s.regions_visited) regions += (regions.empty() ? "" : " ") + g;
       f << s.session << "," << num(s.duration_s) << "," << num(s.explore_s) << ","
         << num(s.distance_m) << "," << s.replans << "," << s.collisions << ","
         << (s.returned_home ? 1 : 0) << "," << (s.ended_no_gain ? 1 : 0) << ","
-        << (s.used_trail ? 1 : 0) << "," << s.known_voxels << "," << s.observed_voxels << ","
-        << num(s.staleness) << "," << regions << "\n";
+        << (s.used_trail ? 1 : 0) << "," << s.legs_blocked << "," << s.known_voxels << ","
+        << s.observed_voxels << "," << num(s.staleness) << "," << regions << "\n";
     }
     wrote.push_back({dir + "/sessions.csv", "one line per session"});
   }
