@@ -10,8 +10,13 @@ namespace {
 constexpr std::uint32_t kMaxSessionCounter = kMaxSessionNumber;
 constexpr std::int32_t kMinBlockCoord = -(1 << 17);
 constexpr std::int32_t kMaxBlockCoord = (1 << 17) - 1;
-constexpr std::uint64_t kMaxBlockRecordBytes =
-    kMapFileBlockHeaderBytes + std::uint64_t{kBlockVoxels} * kMapFileVoxelBytes;
+constexpr std::uint16_t kVersion1 = 1;  // 8-byte voxels (read, converted; never written)
+constexpr std::size_t kVersion1VoxelBytes = 8;
+constexpr std::uint32_t kVersion1MaxSessionCounter = 0xFFFFu;
+
+std::size_t voxel_bytes_of(std::uint16_t version) {
+  return version == kVersion1 ? kVersion1VoxelBytes : kMapFileVoxelBytes;
+}
 constexpr std::uint32_t kVoxelChunk = 64;  // voxels read per source call when loading
 
 // ---- little-endian fields ----------------------------------------------------------------
@@ -58,6 +63,40 @@ Voxel get_voxel(const std::uint8_t* p) {
   Voxel v;
   v.occupancy = static_cast<std::int16_t>(get_u16(p));
   set_history(v, get_u32(p + 2));
+  return v;
+}
+
+// A version-1 record (i16 log-odds at 1/4096, u16 last session, u32: 7-bit n_free, n_fo, n_occ,
+// n_of from bit 0, the start state at bits 28-29, bits 30-31 zero) as today's voxel: log-odds
+// rounded to the 1/256 grid and clamped, counters halved (all four, as saturation does) until
+// they fit their narrower fields. A record version 1 would not have accepted decodes unknown,
+// which voxel_valid() refuses.
+Voxel get_voxel_v1(const std::uint8_t* p, const FixedLogOdds& fixed) {
+  const std::int32_t lo = static_cast<std::int16_t>(get_u16(p));
+  const std::uint32_t session = get_u16(p + 2);
+  const std::uint32_t markov = get_u32(p + 4);
+  std::uint32_t c[4];
+  for (int i = 0; i < 4; ++i) c[i] = (markov >> (7 * i)) & 127u;
+  const std::uint32_t start = (markov >> 28) & 3u;
+  Voxel bad = kUnknownVoxel;
+  bad.history_lo = 1;
+  if (lo == kUnknownOccupancy || (markov >> 30) != 0 || start == 3u || c[0] >= 127u ||
+      c[2] >= 127u || c[1] > c[0] || c[3] > c[2] || session > kMaxSessionNumber ||
+      lo < fixed.min - (kLogOddsStep - 1) || lo > fixed.max + (kLogOddsStep - 1)) {
+    return bad;  // out of version 1's own range (its clamp was on the 1/4096 grid)
+  }
+  // To the nearest grid value (halves up): floor((lo + step / 2) / step) * step.
+  const std::int32_t t = lo + kLogOddsStep / 2;
+  std::int32_t q =
+      (t >= 0 ? t / kLogOddsStep : -((kLogOddsStep - 1 - t) / kLogOddsStep)) * kLogOddsStep;
+  q = q < fixed.min ? fixed.min : (q > fixed.max ? fixed.max : q);
+  while (counters_saturated(c[0], c[1], c[2], c[3])) {
+    for (std::uint32_t& n : c) n >>= 1;
+  }
+  Voxel v{};
+  v.occupancy = static_cast<std::int16_t>(q);
+  set_history(v, pack_counters(c[0], c[1], c[2], c[3]));
+  set_session(v, session, static_cast<VoxelState>(start));
   return v;
 }
 
@@ -205,7 +244,7 @@ class PayloadReader {
 Status decode_header(const std::uint8_t raw[kMapFileHeaderBytes], MapFileHeader& h) {
   if (std::memcmp(raw, kMapFileMagic, sizeof kMapFileMagic) != 0) return Status::kCorrupt;
   const std::uint16_t version = get_u16(raw + 8);
-  if (version != kMapFileVersion) return Status::kVersion;
+  if (version != kMapFileVersion && version != kVersion1) return Status::kVersion;
   if (get_u16(raw + 10) != kMapFileHeaderBytes) return Status::kCorrupt;
   if (get_u32(raw + kMapFileHeaderCrcOffset) != crc32(raw, kMapFileHeaderCrcOffset)) {
     return Status::kCorrupt;
@@ -229,10 +268,15 @@ Status decode_header(const std::uint8_t raw[kMapFileHeaderBytes], MapFileHeader&
   d.saved_hash = get_u32(raw + 68);
   d.saved_probe = get_u32(raw + 72);
   const std::uint64_t blocks = d.block_count;
-  if (get_u32(raw + 44) != kMapFileVoxelBytes || d.session_counter > kMaxSessionCounter ||
+  const std::size_t voxel_bytes = voxel_bytes_of(version);
+  const std::uint64_t max_record =
+      kMapFileBlockHeaderBytes + std::uint64_t{kBlockVoxels} * voxel_bytes;
+  const std::uint32_t max_sessions =
+      version == kVersion1 ? kVersion1MaxSessionCounter : kMaxSessionCounter;
+  if (get_u32(raw + 44) != voxel_bytes || d.session_counter > max_sessions ||
       d.known_voxels > blocks * kBlockVoxels ||
       d.payload_bytes < blocks * kMapFileBlockHeaderBytes ||
-      d.payload_bytes > blocks * kMaxBlockRecordBytes) {
+      d.payload_bytes > blocks * max_record) {
     return Status::kCorrupt;
   }
   h = d;
@@ -251,6 +295,8 @@ Status check_compatible(const MapFileHeader& h, const DynamicMap& target) {
     return Status::kInvalidArgument;
   }
   if (h.block_count > c.block_capacity) return Status::kCapacity;
+  // A version-1 map may have numbered more sessions than a voxel can now hold.
+  if (h.session_counter > kMaxSessionNumber) return Status::kCapacity;
   return Status::kOk;
 }
 
@@ -278,19 +324,23 @@ bool block_in_range(const VoxelKey& b) {
          b.y <= kMaxBlockCoord && b.z >= kMinBlockCoord && b.z <= kMaxBlockCoord;
 }
 
-// Reads the stored voxels of one block in chunks, calling f(local index, voxel) for each.
+// Reads the stored voxels of one block in chunks, calling f(local index, voxel) for each (a
+// version-1 file's voxels converted).
 template <typename F>
-Status read_block_voxels(PayloadReader& in, const BlockHead& b, F&& f) {
-  std::uint8_t chunk[kVoxelChunk * kMapFileVoxelBytes];
+Status read_block_voxels(PayloadReader& in, const BlockHead& b, const MapFileHeader& h,
+                         const FixedLogOdds& fixed, F&& f) {
+  const std::size_t size = voxel_bytes_of(h.version);
+  std::uint8_t chunk[kVoxelChunk * kVersion1VoxelBytes];
   std::uint32_t j = 0;
   std::uint32_t left = b.stored;
   while (left > 0) {
     const std::uint32_t n = left < kVoxelChunk ? left : kVoxelChunk;
-    const Status s = in.read(chunk, std::size_t{n} * kMapFileVoxelBytes);
+    const Status s = in.read(chunk, std::size_t{n} * size);
     if (s != Status::kOk) return s;
     for (std::uint32_t c = 0; c < n; ++c) {
       while ((b.mask[j >> 3] & (1u << (j & 7))) == 0) ++j;
-      const Status fs = f(j, get_voxel(chunk + std::size_t{c} * kMapFileVoxelBytes));
+      const std::uint8_t* p = chunk + std::size_t{c} * size;
+      const Status fs = f(j, h.version == kVersion1 ? get_voxel_v1(p, fixed) : get_voxel(p));
       if (fs != Status::kOk) return fs;
       ++j;
     }
@@ -347,10 +397,10 @@ Status verify_impl(ByteSource& source, const DynamicMap& target, MapFileHeader& 
     s = read_block_head(in, b);
     if (s != Status::kOk) return s;
     if (!block_in_range(b.key)) return Status::kCorrupt;
-    if (in.bytes() + std::uint64_t{b.stored} * kMapFileVoxelBytes > h.payload_bytes) {
+    if (in.bytes() + std::uint64_t{b.stored} * voxel_bytes_of(h.version) > h.payload_bytes) {
       return Status::kCorrupt;
     }
-    s = read_block_voxels(in, b, [&](std::uint32_t j, const Voxel& v) {
+    s = read_block_voxels(in, b, h, fixed, [&](std::uint32_t j, const Voxel& v) {
       if (!voxel_valid(v, fixed, h.session_counter) || !voxel_in_extent(b.key, j)) {
         return Status::kCorrupt;
       }
@@ -382,7 +432,7 @@ Status restore_impl(DynamicMap& map, ByteSource& source, const MapFileHeader& h,
     s = read_block_head(in, b);
     if (s != Status::kOk) break;
     for (Voxel& v : block) v = kUnknownVoxel;
-    s = read_block_voxels(in, b, [&](std::uint32_t j, const Voxel& v) {
+    s = read_block_voxels(in, b, h, map.fixed_log_odds(), [&](std::uint32_t j, const Voxel& v) {
       block[j] = v;
       return Status::kOk;
     });

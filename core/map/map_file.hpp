@@ -1,10 +1,14 @@
 #pragma once
 // The map file: a DynamicMap saved as bytes, and loaded back bit-exactly.
 //
-// Byte layout, version 2 (version 1 stored 8-byte voxels; it is refused with kVersion). Every
-// integer is little-endian and every float is its IEEE-754 binary32 bit pattern, written byte by
-// byte (independent of the host's endianness and of struct padding; nothing is memcpy'd as a
-// struct).
+// Byte layout, version 2. Version 1 (8-byte voxels: i16 log-odds at 1/4096, u16 last session,
+// u32 7-bit counters and start state) is still read and converted (log-odds to the nearest
+// 1/256, counters halved together until they fit; a version-1 map with more than 4095
+// sessions gives kCapacity); save_map() writes version 2 only.
+//
+// Every integer is little-endian and every float is its IEEE-754 binary32 bit pattern, written
+// byte by byte (independent of the host's endianness and of struct padding; nothing is memcpy'd
+// as a struct).
 //
 //   Header, kMapFileHeaderBytes = 96 bytes:
 //     off size field

@@ -115,6 +115,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   test::VectorSink again;
   if (save_map(m, again) != Status::kOk) fail("re-save failed");
+  if (file.size() >= 10 && file[8] == 1 && file[9] == 0) {
+    // A version-1 file loads converted and saves as version 2: the new file must load back to
+    // the same map.
+    static std::vector<std::uint8_t> second_buffer;
+    if (second_buffer.size() < buffer.size()) second_buffer.resize(buffer.size());
+    DynamicMap copy;
+    if (copy.init(config, second_buffer.data(), second_buffer.size()) != Status::kOk) {
+      fail("copy init");
+    }
+    test::SpanSource c1(again.bytes), c2(again.bytes);
+    if (load_map(copy, c1, c2) != Status::kOk) fail("a converted map does not reload");
+    if (test::MapSnapshot::of(copy) != test::MapSnapshot::of(m))
+      fail("converted map reloads differently");
+    fill(m);
+    return 0;
+  }
   // A target of another geometry writes its own capacity, hash slots and probe into the header.
   if (again.bytes.size() >= kMapFileHeaderBytes && file.size() >= kMapFileHeaderBytes) {
     std::memcpy(again.bytes.data() + 40, file.data() + 40, 4);

@@ -97,7 +97,7 @@ TEST_F(Damage, TrailingBytesAreCorrupt) {
 }
 
 TEST_F(Damage, AnotherVersionIsReportedAsVersion) {
-  for (std::uint16_t v : {0, 1, 3, 0xFFFF}) {  // 1: the 8-byte-voxel format
+  for (std::uint16_t v : {0, 3, 0xFFFF}) {  // 1 is the 8-byte-voxel format (test_map_file_v1)
     std::vector<std::uint8_t> other = file;
     other[8] = static_cast<std::uint8_t>(v);
     other[9] = static_cast<std::uint8_t>(v >> 8);
