@@ -140,6 +140,22 @@ std::uint32_t count_steps(const RayTime t0[3], const RayTime dt[3], RayTime end_
 }
 }  // namespace
 
+void GainEvaluator::template_extent(const GainConfig& c, float res, float near_m,
+                                    const RaySetup& setup, RayTemplate* t) {
+  // From the centre of the origin voxel, as every walk on the term grid starts.
+  const float inv_res = 1.0f / res;
+  const float centre[3] = {0.5f, 0.5f, 0.5f};
+  const std::int32_t key[3] = {0, 0, 0};
+  const RayState r = ray_from(setup, centre, key);
+  t->t0[0] = r.tx;
+  t->t0[1] = r.ty;
+  t->t0[2] = r.tz;
+  t->full_end_t = to_ray_time(c.range_m * inv_res - 1.0e-3f);
+  t->steps = steps_before(r, t->full_end_t);
+  const std::uint32_t near_steps = steps_before(r, to_ray_time(near_m * inv_res));
+  t->near_steps = near_steps < t->steps ? near_steps : t->steps;
+}
+
 std::uint32_t GainEvaluator::steps_before(const RayState& r, std::uint64_t end_t) {
   const RayTime t0[3] = {r.tx, r.ty, r.tz};
   const RayTime dt[3] = {r.dtx, r.dty, r.dtz};
@@ -205,22 +221,15 @@ bool GainEvaluator::layout(const GainConfig& c, float res, Layout* out) {
   out->template_steps = 0;
   out->template_near_steps = 0;
   if (c.term_grid_voxels > 0) {
-    // Every ray's voxels from the centre of the origin voxel, as the walk will take them.
-    const float inv_res = 1.0f / res;
-    const RayTime end_t = to_ray_time(c.range_m * inv_res - 1.0e-3f);
-    const RayTime near_t = to_ray_time(near * inv_res);
-    const float centre[3] = {0.5f, 0.5f, 0.5f};
-    const std::int32_t key[3] = {0, 0, 0};
     for (std::uint32_t i = 0; i < n; ++i) {
       float dir[3];
       ray_direction(c, i, dir);
       RaySetup setup;
       setup_ray(dir, &setup);
-      const RayState r = ray_from(setup, centre, key);
-      const std::uint32_t steps = steps_before(r, end_t);
-      const std::uint32_t near_steps = steps_before(r, near_t);
-      out->template_steps += steps;
-      out->template_near_steps += near_steps < steps ? near_steps : steps;
+      RayTemplate t;
+      template_extent(c, res, near, setup, &t);
+      out->template_steps += t.steps;
+      out->template_near_steps += t.near_steps;
     }
   }
   out->rays = n;
@@ -302,24 +311,16 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   grid_fits_ = grid != nullptr && term_grid_geometry();
   if (templates && grid_fits_) {
     // The voxels of every ray from the centre of the origin voxel, in walk order.
-    const RayTime end_t = to_ray_time(config.range_m * inv_res_ - 1.0e-3f);
-    const RayTime near_t = to_ray_time(l.near_radius_m * inv_res_);
     const float centre[3] = {0.5f, 0.5f, 0.5f};
     const std::int32_t key[3] = {0, 0, 0};
     const std::int32_t side = static_cast<std::int32_t>(near_side_);
     std::uint32_t first = 0, near_first = 0;
     for (std::uint32_t i = 0; i < l.rays; ++i) {
-      RayState r = ray_from(ray_setup[i], centre, key);
       RayTemplate& t = ray_templates[i];
+      template_extent(config, resolution_m, l.near_radius_m, ray_setup[i], &t);
       t.first = first;
       t.near_first = near_first;
-      t.steps = steps_before(r, end_t);
-      t.t0[0] = r.tx;
-      t.t0[1] = r.ty;
-      t.t0[2] = r.tz;
-      t.full_end_t = end_t;
-      const std::uint32_t near_steps = steps_before(r, near_t);
-      t.near_steps = near_steps < t.steps ? near_steps : t.steps;
+      RayState r = ray_from(ray_setup[i], centre, key);
       std::int32_t at[3] = {0, 0, 0};
       for (std::uint32_t k = 0; k < t.steps; ++k) {
         step_grid[first + k] = at[0] + grid_stride_[1] * at[1] + grid_stride_[2] * at[2];

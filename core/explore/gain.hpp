@@ -140,6 +140,11 @@ class GainEvaluator {
   float walk_ray(Walker w, RayState r, std::uint64_t end_t, std::uint32_t* steps);
   float walk_template(std::uint32_t ray, std::uint64_t end_t, std::uint32_t* steps);
   static std::size_t template_bytes(const Layout& l);
+  struct RayTemplate;
+  // A ray's walk from a voxel centre: its boundary times, and its voxels to range and within
+  // the near field (t's first and near_first are not set).
+  static void template_extent(const GainConfig& c, float res, float near_m, const RaySetup& setup,
+                              RayTemplate* t);
   bool voxel_terms(const map::Voxel& v, bool dynamic_here, float* now, float* dyn) const;
   void build_term_grid(const VoxelSource& map);
   // The term grid's extent and strides for the bounds (fixed at init); false if it does not fit.
