@@ -140,6 +140,10 @@ std::uint32_t count_steps(const RayTime t0[3], const RayTime dt[3], RayTime end_
 }
 }  // namespace
 
+std::uint64_t GainEvaluator::range_end_time(const GainConfig& c, float res) {
+  return to_ray_time(c.range_m * (1.0f / res) - 1.0e-3f);  // as evaluate() cuts a ray at range
+}
+
 void GainEvaluator::template_extent(const GainConfig& c, float res, float near_m,
                                     const RaySetup& setup, RayTemplate* t) {
   // From the centre of the origin voxel, as every walk on the term grid starts.
@@ -150,8 +154,7 @@ void GainEvaluator::template_extent(const GainConfig& c, float res, float near_m
   t->t0[0] = r.tx;
   t->t0[1] = r.ty;
   t->t0[2] = r.tz;
-  t->full_end_t = to_ray_time(c.range_m * inv_res - 1.0e-3f);
-  t->steps = steps_before(r, t->full_end_t);
+  t->steps = steps_before(r, range_end_time(c, res));
   const std::uint32_t near_steps = steps_before(r, to_ray_time(near_m * inv_res));
   t->near_steps = near_steps < t->steps ? near_steps : t->steps;
 }
@@ -309,6 +312,7 @@ Status GainEvaluator::init(const GainConfig& config, float resolution_m, MemoryA
   grid_ = grid;
   grid_capacity_ = config.term_grid_voxels;
   grid_fits_ = grid != nullptr && term_grid_geometry();
+  range_end_t_ = range_end_time(config, resolution_m);
   if (templates && grid_fits_) {
     // The voxels of every ray from the centre of the origin voxel, in walk order.
     const float centre[3] = {0.5f, 0.5f, 0.5f};
@@ -771,7 +775,7 @@ float GainEvaluator::walk_template(std::uint32_t ray, RayTime end_t, std::uint32
   const RayTemplate& tp = templates_[ray];
   // Most rays run to range; only those the bounds cut count their steps.
   std::uint32_t n_end = tp.steps;
-  if (end_t < tp.full_end_t) {
+  if (end_t < range_end_t_) {
     const std::uint32_t n = count_steps(tp.t0, ray_setup_[ray].t_delta, end_t);
     if (n < n_end) n_end = n;
   }

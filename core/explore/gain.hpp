@@ -143,6 +143,8 @@ class GainEvaluator {
   struct RayTemplate;
   // A ray's walk from a voxel centre: its boundary times, and its voxels to range and within
   // the near field (t's first and near_first are not set).
+  // Where a ray to range ends (fixed point): every template runs to it.
+  static std::uint64_t range_end_time(const GainConfig& c, float res);
   static void template_extent(const GainConfig& c, float res, float near_m, const RaySetup& setup,
                               RayTemplate* t);
   bool voxel_terms(const map::Voxel& v, bool dynamic_here, float* now, float* dyn) const;
@@ -175,14 +177,14 @@ class GainEvaluator {
   // With a term grid: per ray, the voxels it enters from the centre of the origin voxel up to
   // range, in walk order (steps first..first+steps-1 of the step arrays).
   struct RayTemplate {
-    std::uint64_t t0[3];       // the walk's first boundary times from the centre (fixed point)
-    std::uint64_t full_end_t;  // the end time of a ray to range: `steps` voxels
+    std::uint64_t t0[3];  // the walk's first boundary times from the centre (fixed point)
     std::uint32_t first;
     std::uint32_t steps;
     std::uint32_t near_first;  // its near-field steps in step_near_
     std::uint32_t near_steps;  // steps inside the near field (a prefix of the ray's)
   };
   RayTemplate* templates_ = nullptr;
+  std::uint64_t range_end_t_ = 0;      // range_end_time(): a ray cut before it has fewer steps
   std::int32_t* step_grid_ = nullptr;  // per step: offset in the term grid
   std::int32_t* step_near_ = nullptr;  // per near step: offset in the near field
 

@@ -57,7 +57,6 @@ constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr int kLanes = kLaneCount;
 constexpr std::size_t kLocalLanesBytes = 14 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
 constexpr std::uint32_t kNone = BlockIndex::kNone;
-constexpr std::uint32_t kMaxSession = kMaxSessionNumber;
 constexpr std::uint32_t kMaxBlockCapacity = 1u << 24;
 constexpr std::uint32_t kMaxCacheBits = 8;
 // Voxel sizes the ray arithmetic is exact enough for: below 0.1 mm float ray lengths in voxels
@@ -1477,7 +1476,7 @@ Status DynamicMap::insert_scan(const float origin_xyz[3], const float* points_xy
 Status DynamicMap::begin_session() {
   if (voxels_ == nullptr) return Status::kNotInitialised;
   if (in_session_) return Status::kWrongState;
-  if (session_ >= kMaxSession) return Status::kCapacity;
+  if (session_ >= kMaxSessionNumber) return Status::kCapacity;
   ++session_;
   in_session_ = true;
   return Status::kOk;
@@ -1634,7 +1633,7 @@ Status DynamicMap::restore_block(const VoxelKey& block, const Voxel* voxels) {
 Status DynamicMap::restore_session_counter(std::uint32_t last_session) {
   if (voxels_ == nullptr) return Status::kNotInitialised;
   if (in_session_) return Status::kWrongState;
-  if (last_session > kMaxSession) return Status::kInvalidArgument;
+  if (last_session > kMaxSessionNumber) return Status::kInvalidArgument;
   session_ = last_session;
   return Status::kOk;
 }

@@ -7,7 +7,6 @@
 namespace revisit::map {
 namespace {
 
-constexpr std::uint32_t kMaxSessionCounter = kMaxSessionNumber;
 constexpr std::int32_t kMinBlockCoord = -(1 << 17);
 constexpr std::int32_t kMaxBlockCoord = (1 << 17) - 1;
 constexpr std::uint16_t kVersion1 = 1;  // 8-byte voxels (read, converted; never written)
@@ -272,7 +271,7 @@ Status decode_header(const std::uint8_t raw[kMapFileHeaderBytes], MapFileHeader&
   const std::uint64_t max_record =
       kMapFileBlockHeaderBytes + std::uint64_t{kBlockVoxels} * voxel_bytes;
   const std::uint32_t max_sessions =
-      version == kVersion1 ? kVersion1MaxSessionCounter : kMaxSessionCounter;
+      version == kVersion1 ? kVersion1MaxSessionCounter : kMaxSessionNumber;
   if (get_u32(raw + 44) != voxel_bytes || d.session_counter > max_sessions ||
       d.known_voxels > blocks * kBlockVoxels ||
       d.payload_bytes < blocks * kMapFileBlockHeaderBytes ||

@@ -24,10 +24,10 @@ namespace revisit::map {
 //
 // The log-odds sign is the occupancy word's sign (bits 0-3 never make a negative value
 // non-negative), so occupied = occupancy >= 0. Counters saturate: when an increment makes one
-// reach its maximum, all four (the latest evidence included) are halved (ratios kept, older evidence
-// weighs less). Visits get six bits and switches five (a switch count never exceeds its visit
-// count), so a voxel that never changes keeps up to 63 sessions of evidence (p down to 1/65) and
-// one that changes often the last 16-31 switches. The per-scan "touched" marks are not in the
+// reach its maximum, all four (the latest evidence included) are halved (ratios kept, older
+// evidence weighs less). Visits get six bits and switches five (a switch count never exceeds its
+// visit count), so a voxel that never changes keeps up to 63 sessions of evidence (p down to 1/65)
+// and one that changes often the last 16-31 switches. The per-scan "touched" marks are not in the
 // voxel (they live in per-block bit masks of the scan scratch, so they can never wrap).
 struct Voxel {
   std::int16_t occupancy;
