@@ -2,4 +2,5 @@
 target_sources(revisit_core PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/gain.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/explorer.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/revisit_view.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/session_controller.cpp)

@@ -22,7 +22,8 @@ constexpr std::size_t kPad = 16;
 std::size_t Explorer::required_bytes(const ExplorerConfig& c, float resolution_m) {
   const std::size_t gain = GainEvaluator::required_bytes(c.gain, resolution_m);
   if (gain == 0 || !plan::RrtStar::config_valid(c.planner)) return 0;
-  return plan::RrtStar::required_bytes(c.planner) + gain +
+  const std::size_t revisit = c.revisit.enabled ? RevisitViewFinder::required_bytes(c.revisit) : 0;
+  return plan::RrtStar::required_bytes(c.planner) + gain + revisit +
          2 * sizeof(plan::NodeIndex) * c.planner.capacity +
          sizeof(std::uint64_t) * c.planner.capacity + sizeof(plan::Vec3f) * c.blacklist_capacity +
          4 * kPad;
@@ -42,6 +43,10 @@ Status Explorer::init(const ExplorerConfig& config, float resolution_m, MemoryAr
   if (s != Status::kOk) return s;
   s = gain_.init(config.gain, resolution_m, arena);
   if (s != Status::kOk) return s;
+  if (config.revisit.enabled) {
+    s = revisit_.init(config.revisit, config.gain, resolution_m, config.planner.bounds, arena);
+    if (s != Status::kOk) return s;
+  }
   order_ = arena.take_array<plan::NodeIndex>(config.planner.capacity);
   branch_ = arena.take_array<plan::NodeIndex>(config.planner.capacity);
   gain_order_ = arena.take_array<std::uint64_t>(config.planner.capacity);
@@ -216,32 +221,52 @@ void Explorer::score_tree(ReplanResult* out) {
   out->best_score = best_score;
 }
 
+Status Explorer::find_revisit_view(const plan::Vec3f& position, Rng& rng, RevisitView* out) {
+  if (out == nullptr) return Status::kInvalidArgument;
+  *out = RevisitView{};
+  if (!config_.revisit.enabled) return Status::kNotFound;
+  ++stats_.revisit_searches;
+  const Status s = revisit_.find(*map_, *checker_, position, rng, out);
+  if (s == Status::kOk) ++stats_.revisit_views;
+  return s;
+}
+
+Status Explorer::revisit_park_yaw(const plan::Vec3f& home, float* yaw_rad) {
+  if (yaw_rad == nullptr) return Status::kInvalidArgument;
+  if (!config_.revisit.enabled) return Status::kNotFound;
+  return revisit_.park_yaw(*map_, home, yaw_rad, nullptr);
+}
+
 Status Explorer::plan_home(const plan::Vec3f& position, const plan::Vec3f& home, Rng& rng,
+                           plan::Vec3f* waypoints, std::uint32_t capacity, std::uint32_t* count) {
+  ++stats_.home_searches;
+  const Status s = plan_path(position, home, rng, waypoints, capacity, count);
+  if (s == Status::kNotFound) ++stats_.home_not_found;
+  return s;
+}
+
+Status Explorer::plan_path(const plan::Vec3f& position, const plan::Vec3f& goal, Rng& rng,
                            plan::Vec3f* waypoints, std::uint32_t capacity, std::uint32_t* count) {
   if (count != nullptr) *count = 0;
   if (waypoints == nullptr || count == nullptr) return Status::kInvalidArgument;
-  ++stats_.home_searches;
   abandon();
   Status s = planner_.reset(position, 0.0f);
   if (s != Status::kOk) return s;
   plan::GoalQuery q = config_.home_query;
-  q.goal = home;
+  q.goal = goal;
   const HeldMap held(checker_);  // the map does not change during the search
   plan::NodeIndex reached = plan::kNoNode;
   s = planner_.find_path(q, rng, &reached);
-  if (s != Status::kOk || reached == plan::kNoNode) {
-    ++stats_.home_not_found;
-    return Status::kNotFound;
-  }
+  if (s != Status::kOk || reached == plan::kNoNode) return Status::kNotFound;
   const std::uint32_t n = planner_.branch(reached, branch_, config_.planner.capacity);
   if (n == 0) return Status::kNotFound;
   const plan::Vec3f last = planner_.tree().node(reached).position;
-  const bool exact_home = last != home && checker_->edge_free(last, home);
-  const std::uint32_t needed = (n - 1) + (exact_home ? 1u : 0u);
+  const bool exact_goal = last != goal && checker_->edge_free(last, goal);
+  const std::uint32_t needed = (n - 1) + (exact_goal ? 1u : 0u);
   if (needed > capacity) return Status::kCapacity;
   std::uint32_t k = 0;
   for (std::uint32_t i = 1; i < n; ++i) waypoints[k++] = planner_.tree().node(branch_[i]).position;
-  if (exact_home) waypoints[k++] = home;
+  if (exact_goal) waypoints[k++] = goal;
   *count = k;
   return Status::kOk;
 }

@@ -6,6 +6,7 @@
 #include "core/common/rng.hpp"
 #include "core/common/status.hpp"
 #include "core/explore/gain.hpp"
+#include "core/explore/revisit_view.hpp"
 #include "core/explore/voxel_source.hpp"
 #include "core/plan/rrt_star.hpp"
 
@@ -22,8 +23,10 @@ struct ExplorerConfig {
   // Goals that could not be reached: nodes within the radius of one get no gain (this session).
   std::uint32_t blacklist_capacity = 64;
   float blacklist_radius_m = 0.5f;
-  // The way home: goal-biased RRT* from a fresh tree at the current position.
+  // The way home (and to a revisit view): goal-biased RRT* from a fresh tree at the position.
   plan::GoalQuery home_query;
+  // The view of the likeliest changes, flown to first in each session (off in the thesis).
+  RevisitConfig revisit;
 };
 
 // What one replan decided.
@@ -49,6 +52,8 @@ struct ExplorerStats {
   std::uint64_t blacklist_full = 0;  // blacklist() refused: capacity reached
   std::uint64_t home_searches = 0;
   std::uint64_t home_not_found = 0;
+  std::uint64_t revisit_searches = 0;
+  std::uint64_t revisit_views = 0;  // searches that found a view worth the detour
 };
 
 // Next-best-view exploration on an RRT*: every replan grows the tree around the robot to the
@@ -91,6 +96,17 @@ class Explorer {
   // kCapacity if it does not fit in `capacity`.
   Status plan_home(const plan::Vec3f& position, const plan::Vec3f& home, Rng& rng,
                    plan::Vec3f* waypoints, std::uint32_t capacity, std::uint32_t* count);
+  // The same search to any goal (a revisit view), without counting it as a way home.
+  Status plan_path(const plan::Vec3f& position, const plan::Vec3f& goal, Rng& rng,
+                   plan::Vec3f* waypoints, std::uint32_t capacity, std::uint32_t* count);
+
+  // The view from which the most voxels are expected to have changed since last seen
+  // (RevisitViewFinder on the map as it is). kNotFound when revisiting is off or nothing is
+  // worth it; kOutOfBounds for a position outside the planning bounds.
+  Status find_revisit_view(const plan::Vec3f& position, Rng& rng, RevisitView* out);
+  // The heading to park at `home` with at a session's end (RevisitViewFinder::park_yaw).
+  Status revisit_park_yaw(const plan::Vec3f& home, float* yaw_rad);
+  bool revisit_enabled() const { return config_.revisit.enabled; }
 
   const plan::RrtStar& planner() const { return planner_; }
   const GainEvaluator& gain() const { return gain_; }
@@ -107,6 +123,7 @@ class Explorer {
   const VoxelSource* map_ = nullptr;
   plan::RrtStar planner_;
   GainEvaluator gain_;
+  RevisitViewFinder revisit_;
   plan::NodeIndex* order_ = nullptr;     // breadth-first order scratch, capacity entries
   plan::NodeIndex* branch_ = nullptr;    // branch scratch, capacity entries
   std::uint64_t* gain_order_ = nullptr;  // gain evaluation order, capacity entries

@@ -36,6 +36,8 @@ const char* session_state_name(SessionState s) {
       return "exploring";
     case SessionState::kFlyingToTarget:
       return "flying to target";
+    case SessionState::kRevisiting:
+      return "revisiting";
     case SessionState::kPlanningHome:
       return "planning home";
     case SessionState::kReturning:
@@ -126,6 +128,8 @@ Status SessionController::begin_session() {
   spin_index_ = 0;
   spun_ = false;
   returning_ = false;
+  revisit_pending_ = explorer_->revisit_enabled();
+  home_yaw_ = config_.home.yaw_rad;
   state_ = SessionState::kExploring;
   log(hal::LogLevel::kInfo, "session begins");
   return Status::kOk;
@@ -206,14 +210,14 @@ SessionState SessionController::step(Rng& rng) {
   // A leg was planned on the map of its replan; what the scans since show may block it (an
   // object that appeared since the last session). Check the rest of the leg after every scan
   // and stop short of what blocks it. The trail back is not checked: it was flown.
-  if (scanned && (state_ == SessionState::kFlyingToTarget ||
+  if (scanned && (state_ == SessionState::kFlyingToTarget || state_ == SessionState::kRevisiting ||
                   (state_ == SessionState::kReturning && !stats_.used_trail))) {
     const plan::Vec3f goal = state_ == SessionState::kFlyingToTarget ? target_ : path_[path_index_];
     if (!explorer_->leg_free(p, goal)) {
       hal_.motion->stop();
       push_trail(p);
       ++stats_.legs_blocked;
-      if (state_ == SessionState::kFlyingToTarget) {
+      if (state_ != SessionState::kReturning) {
         explorer_->abandon();
         state_ = SessionState::kExploring;
       } else {
@@ -244,12 +248,21 @@ SessionState SessionController::step(Rng& rng) {
         start_return(pose, now);
       } else if (trail_count_ + trail_reserve() >= config_.trail_capacity) {
         start_return(pose, now);  // keep room for the way home's legs
-      } else {
+      } else if (!(revisit_pending_ && start_revisit(pose, now, rng))) {
         replan(pose, now, rng);
       }
       break;
     case SessionState::kFlyingToTarget:
       fly_to_target(pose, now);
+      break;
+    case SessionState::kRevisiting:
+      if (budget_spent(now)) {
+        hal_.motion->stop();
+        push_trail(p);  // stopped partway along a straight leg
+        start_return(pose, now);
+      } else {
+        follow_revisit(pose, now);
+      }
       break;
     case SessionState::kPlanningHome:
       plan_home(pose, now, rng);
@@ -337,10 +350,60 @@ void SessionController::fly_to_target(const hal::Pose& pose, std::uint64_t now_u
   state_ = SessionState::kExploring;
 }
 
+bool SessionController::start_revisit(const hal::Pose& pose, std::uint64_t now_us, Rng& rng) {
+  revisit_pending_ = false;
+  const plan::Vec3f p = to_plan(pose.position);
+  RevisitView view;
+  if (explorer_->find_revisit_view(p, rng, &view) != Status::kOk) return false;
+  std::uint32_t count = 0;
+  if (plan::distance(p, view.position) <= config_.home_tolerance_m &&
+      explorer_->leg_free(p, view.position)) {
+    path_[0] = view.position;  // the view is here: turn to it
+    count = 1;
+  } else if (explorer_->plan_path(p, view.position, rng, path_, config_.path_capacity, &count) !=
+                 Status::kOk ||
+             count == 0) {
+    return false;
+  }
+  stats_.revisit_planned = true;
+  stats_.revisit_expected_changes = view.expected_changes;
+  path_count_ = count;
+  path_index_ = 0;
+  path_end_yaw_ = view.yaw_rad;
+  push_trail(p);
+  command_waypoint(pose, now_us);
+  state_ = SessionState::kRevisiting;
+  log(hal::LogLevel::kInfo, "flying to the revisit view");
+  return true;
+}
+
+void SessionController::follow_revisit(const hal::Pose& pose, std::uint64_t now_us) {
+  const bool reached = hal_.motion->progress().reached;
+  if (!reached && seconds(leg_start_us_, now_us) <= config_.waypoint_timeout_s) return;
+  push_trail(to_plan(pose.position));  // a flown leg (or the point a stuck one stopped at)
+  if (!reached) {
+    hal_.motion->stop();
+    state_ = SessionState::kExploring;
+    return;
+  }
+  if (++path_index_ < path_count_) {
+    command_waypoint(pose, now_us);
+    return;
+  }
+  stats_.revisit_reached = true;
+  state_ = SessionState::kExploring;  // the explorer starts a fresh tree here
+}
+
 void SessionController::start_return(const hal::Pose&, std::uint64_t now_us) {
   if (!returning_) {
     returning_ = true;
     stats_.explore_s = seconds(session_start_us_, now_us);
+    home_yaw_ = config_.home.yaw_rad;
+    float yaw = 0.0f;
+    if (explorer_->revisit_park_yaw(to_plan(config_.home.position), &yaw) == Status::kOk) {
+      home_yaw_ = yaw;
+      stats_.parked_facing_changes = true;
+    }
   }
   home_attempts_ = 0;
   state_ = SessionState::kPlanningHome;
@@ -397,7 +460,9 @@ void SessionController::command_waypoint(const hal::Pose& pose, std::uint64_t no
   // Face the way we fly, so that the camera sees what lies ahead.
   float yaw = pose.yaw_rad;
   if (d.x * d.x + d.y * d.y > 0.01f) yaw = std::atan2(d.y, d.x);
-  if (path_index_ + 1 == path_count_) yaw = config_.home.yaw_rad;
+  if (path_index_ + 1 == path_count_) {
+    yaw = returning_ ? home_yaw_ : path_end_yaw_;  // home, or the revisit view
+  }
   hal_.motion->command(hal::Pose{to_hal(w), yaw});
   leg_start_us_ = now_us;
 }

@@ -49,6 +49,7 @@ enum class SessionState : std::uint8_t {
   kSpinning,   // looking around on the spot
   kExploring,  // about to replan
   kFlyingToTarget,
+  kRevisiting,  // flying a planned path to the session's revisit view (before exploring)
   kPlanningHome,
   kReturning,
   kDone,    // home reached, map session closed
@@ -71,6 +72,10 @@ struct SessionStats {
   std::uint32_t legs_blocked = 0;  // flights stopped: a later scan showed the leg ahead blocked
   std::uint32_t home_searches = 0;
   std::uint32_t spins = 0;
+  bool revisit_planned = false;  // a revisit view was found and a path to it flown
+  bool revisit_reached = false;
+  float revisit_expected_changes = 0.0f;  // what the view was expected to see
+  bool parked_facing_changes = false;     // home is reached facing the likeliest changes
   bool returned_home = false;
   bool used_trail = false;     // the way home was the flown trail backwards
   bool ended_no_gain = false;  // turned home early: no positive gain left
@@ -80,9 +85,10 @@ struct SessionStats {
   std::uint32_t max_replan_us = 0;
 };
 
-// The session state machine (thesis §4.2): begin at home -> explore (replan, fly to the first
-// node of the best branch, repeat) until the time or distance budget -> plan home with the
-// goal-biased search (bounded attempts; then fly the trail backwards) -> at home end_session().
+// The session state machine (thesis §4.2): begin at home -> (with the explorer's revisit on: fly a
+// planned path to the view of the likeliest changes, when there is one) -> explore (replan, fly
+// to the first node of the best branch, repeat) until the time or distance budget -> plan home with
+// the goal-biased search (bounded attempts; then fly the trail backwards) -> at home end_session().
 // After every scan the rest of the leg being flown (to the target, or to the next waypoint of
 // a planned way home) is checked against the updated map, and the flight stops where a new
 // observation blocks it. The trail is every point the flight turned or stopped at, so each of
@@ -133,6 +139,9 @@ class SessionController {
   void fly_to_target(const hal::Pose& pose, std::uint64_t now_us);
   void plan_home(const hal::Pose& pose, std::uint64_t now_us, Rng& rng);
   void follow_path(const hal::Pose& pose, std::uint64_t now_us);
+  // Plans the way to the revisit view; false (explore instead) when there is none.
+  bool start_revisit(const hal::Pose& pose, std::uint64_t now_us, Rng& rng);
+  void follow_revisit(const hal::Pose& pose, std::uint64_t now_us);
   void start_return(const hal::Pose& pose, std::uint64_t now_us);
   void command_waypoint(const hal::Pose& pose, std::uint64_t now_us);
   void finish(SessionState final_state, std::uint64_t now_us);
@@ -175,6 +184,9 @@ class SessionController {
   float spin_yaw_ = 0.0f;
   bool spun_ = false;
   bool returning_ = false;
+  bool revisit_pending_ = false;  // the session's first replan looks for a revisit view first
+  float path_end_yaw_ = 0.0f;     // heading at the planned path's last waypoint
+  float home_yaw_ = 0.0f;         // heading to arrive home with (revisit: facing the changes)
 };
 
 }  // namespace revisit::explore

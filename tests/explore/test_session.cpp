@@ -18,10 +18,16 @@ ExplorerConfig explorer_config() { return test::small_explorer_config(40, 400, 3
 // Everything a session needs, with a blind sensor and a teleporting (or stuck) motion. The
 // explorer's gain looks at a hand-built map (all unknown: always something to see).
 struct Rig {
-  explicit Rig(SessionConfig sc = {}) : motion(sc.home), sensor(&motion) {
+  explicit Rig(SessionConfig sc = {}, bool revisit = false) : motion(sc.home), sensor(&motion) {
     map::MapConfig mc;
     mc.block_capacity = 64;
     ec = explorer_config();
+    if (revisit) {
+      ec.revisit.enabled = true;
+      ec.revisit.candidates = 48;
+      ec.revisit.lambda = 0.0f;
+      ec.revisit.min_expected_changes = 5.0f;
+    }
     buffer.resize(map::DynamicMap::required_bytes(mc) + Explorer::required_bytes(ec, 0.1f) +
                   SessionController::required_bytes(sc, sensor.info().max_points()) + 1024);
     MemoryArena arena(buffer.data(), buffer.size());
@@ -322,6 +328,75 @@ TEST(Session, ASessionNeverAllocates) {
   }
   EXPECT_EQ(scope.count(), 0u);
   EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+}
+
+// Observed free space x -1..4, y -2..2, z 0.5..1.5 around home (0, 0, 1), and in it a
+// 4 x 4 x 4-voxel object centred at `centre` (one block) that was occupied with p_of = 1/2 and
+// last seen in session 3; session 5 is open on the gain's map.
+void place_changing_object(test::HandMap& map, const plan::Vec3f& centre) {
+  map.set_session(5, true);
+  for (int x = -10; x < 40; ++x)
+    for (int y = -20; y < 20; ++y)
+      for (int z = 5; z < 15; ++z) map.set({x, y, z}, false, 1, 20, 0, 0, 0);
+  const map::VoxelKey c = map.key(centre.x, centre.y, centre.z);
+  for (int x = c.x - 2; x < c.x + 2; ++x)
+    for (int y = c.y - 2; y < c.y + 2; ++y)
+      for (int z = c.z - 2; z < c.z + 2; ++z) map.set({x, y, z}, true, 3, 0, 0, 8, 4);
+}
+
+TEST(Session, ARevisitFliesToTheViewOfTheLikeliestChangesFirst) {
+  Rig rig(short_session(), true);
+  // In block (3, 0, 1): x 2.4..3.2, y 0..0.8, z 0.8..1.6; beyond the 2 m gain range of home.
+  const plan::Vec3f object{2.8f, 0.4f, 1.2f};
+  place_changing_object(rig.gain_map, object);
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(rig.saw(SessionState::kRevisiting));
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_TRUE(s.revisit_planned);
+  EXPECT_TRUE(s.revisit_reached);
+  EXPECT_FLOAT_EQ(s.revisit_expected_changes, 64 * 0.75f);
+  // Revisiting comes before the first replan, and its flight ends within view of the object.
+  std::size_t first_revisit = rig.states.size(), first_flight = rig.states.size();
+  for (std::size_t i = rig.states.size(); i-- > 0;) {
+    if (rig.states[i] == SessionState::kRevisiting) first_revisit = i;
+    if (rig.states[i] == SessionState::kFlyingToTarget) first_flight = i;
+  }
+  EXPECT_LT(first_revisit, first_flight);
+  bool in_view = false;
+  for (int i = 0; i < rig.motion.visits; ++i) {
+    const hal::Vec3f& v = rig.motion.visited[i];
+    in_view = in_view || plan::distance(plan::Vec3f{v.x, v.y, v.z}, object) <= 2.0f;
+  }
+  EXPECT_TRUE(in_view);
+  EXPECT_TRUE(s.returned_home);
+}
+
+TEST(Session, WithoutRevisitTheSessionStartsWithAReplan) {
+  Rig rig(short_session());
+  place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_FALSE(rig.saw(SessionState::kRevisiting));
+  EXPECT_FALSE(rig.controller.stats().revisit_planned);
+  EXPECT_FALSE(rig.controller.stats().parked_facing_changes);
+}
+
+TEST(Session, TheSessionEndsAtHomeFacingTheLikeliestChanges) {
+  Rig rig(short_session(), true);
+  const plan::Vec3f object{1.2f, 1.2f, 1.2f};  // 1.7 m from home, up and to the left
+  place_changing_object(rig.gain_map, object);
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  ASSERT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(rig.controller.stats().parked_facing_changes);
+  hal::Pose p;
+  rig.motion.pose(&p, nullptr);
+  const float bearing = std::atan2(object.y - p.position.y, object.x - p.position.x);
+  float d = std::fabs(p.yaw_rad - bearing);
+  if (d > 3.14159265f) d = 2.0f * 3.14159265f - d;
+  EXPECT_LE(d, 10.0f * 3.14159265f / 180.0f);
 }
 
 }  // namespace

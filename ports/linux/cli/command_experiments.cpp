@@ -1,6 +1,7 @@
 // revisit experiments: the thesis's exploration experiments (§4.2): three environments x
 // {no objects, static objects + dynamic gain off, dynamic objects + gain off, dynamic + gain on},
-// plus dynamic objects with Revisit's gated gain, one report with every heat map and the
+// plus dynamic objects with Revisit's gated gain and with its revisit-first sessions, one report
+// with every heat map and the
 // metrics side by side, checked against issue 6's targets.
 #include <sys/stat.h>
 
@@ -27,7 +28,7 @@ struct Run {
   std::string world;  // built-in world
   std::string setup;  // "no objects", ...
   bool static_objects = false;
-  std::string gain = "off";  // --dynamic-gain: off, on (thesis) or gated
+  std::string gain = "off";  // --dynamic-gain: off, on (thesis), gated or revisit
 };
 
 std::vector<Run> thesis_runs(const std::vector<std::string>& envs) {
@@ -42,6 +43,8 @@ std::vector<Run> thesis_runs(const std::vector<std::string>& envs) {
         {env + "-dynamic-on", env + "-dynamic", "dynamic objects, gain on", false, "on"});
     runs.push_back(
         {env + "-dynamic-gated", env + "-dynamic", "dynamic objects, gated gain", false, "gated"});
+    runs.push_back({env + "-dynamic-revisit", env + "-dynamic",
+                    "dynamic objects, thesis gain with revisit-first sessions", false, "revisit"});
   }
   return runs;
 }
@@ -143,12 +146,15 @@ int run(CommandContext& context) {
     for (const std::string& env : envs) {
       f << "## " << env << "\n\n";
       f << "| no objects | static objects, gain off | dynamic objects, gain off | dynamic objects, "
-           "gain on (thesis) | dynamic objects, gated gain (Revisit) |\n|---|---|---|---|---|\n|";
-      const std::string ids[5] = {env + "-none", env + "-static-off", env + "-dynamic-off",
-                                  env + "-dynamic-on", env + "-dynamic-gated"};
+           "gain on (thesis) | dynamic objects, gated gain (Revisit) | dynamic objects, "
+           "revisit-first "
+           "(Revisit) |\n|---|---|---|---|---|---|\n|";
+      const std::string ids[6] = {env + "-none",          env + "-static-off",
+                                  env + "-dynamic-off",   env + "-dynamic-on",
+                                  env + "-dynamic-gated", env + "-dynamic-revisit"};
       for (const std::string& id : ids) f << " ![" << id << "](" << id << "/visitation.png) |";
       f << "\n\n| metric | no objects | static, off | dynamic, off | dynamic, on | dynamic, gated "
-           "|\n|---|---|---|---|---|---|\n";
+           "| dynamic, revisit-first |\n|---|---|---|---|---|---|---|\n";
       auto row = [&](const std::string& name, auto value) {
         f << "| " << name << " |";
         for (const std::string& id : ids) {
@@ -236,15 +242,18 @@ int run(CommandContext& context) {
       target("four rooms, no objects: each room visited in 20–30% of sessions", m, met);
     }
     for (const std::string& env : envs) {
-      for (const char* gain : {"on", "gated"}) {
+      for (const char* gain : {"on", "gated", "revisit"}) {
         const std::string on_id = env + "-dynamic-" + gain;
         if (!results.count(env + "-dynamic-off") || !results.count(on_id)) continue;
         const RunNumbers& off = results.at(env + "-dynamic-off");
         const RunNumbers& on = results.at(on_id);
         const std::string g = off.dynamic_region;
         if (g.empty()) continue;
-        const std::string what =
-            env + ", " + (std::string(gain) == "on" ? "thesis gain" : "gated gain");
+        const std::string mode = gain;
+        const std::string what = env + ", " +
+                                 (mode == "on"      ? "thesis gain"
+                                  : mode == "gated" ? "gated gain"
+                                                    : "revisit-first");
         const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
         const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;
         target(what + ": dynamic region (" + g + ") visitation ≥ 1.5× with the gain on",
@@ -287,6 +296,7 @@ int run(CommandContext& context) {
     cfg.static_objects = run.static_objects;
     cfg.explorer.gain.dynamic_on = run.gain != "off";
     if (run.gain == "gated") explore_port::use_gated_dynamic_gain(&cfg.explorer.gain);
+    if (run.gain == "revisit") explore_port::use_revisit_first(&cfg.explorer);
     cfg.sensor_noise_ratio = flags.get_double("sensor-noise");
     cfg.localisation_noise_ratio = flags.get_double("loc-noise");
     sim::WorldParseResult world = sim::load_world(run.world);

@@ -178,6 +178,9 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     rec.returned_home = st.returned_home && !rec.timed_out;
     rec.used_trail = st.used_trail;
     rec.legs_blocked = st.legs_blocked;
+    rec.revisit_planned = st.revisit_planned;
+    rec.revisit_reached = st.revisit_reached;
+    rec.revisit_expected_changes = st.revisit_expected_changes;
     rec.ended_no_gain = st.ended_no_gain;
     rec.state = rec.timed_out ? "timed out" : explore::session_state_name(controller->state());
     rec.collisions = drone.stats().collisions - collisions_before;

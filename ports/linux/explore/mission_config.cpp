@@ -49,6 +49,7 @@ MissionConfig default_mission_config() {
   e.gain.sigmoid_b = 6.0f;
   e.gain.inflation_steps = 4;
   e.gain.term_grid_voxels = 1600000;  // 12.8 MB: the built-in worlds' bounds at 0.1 m
+  e.revisit.max_distance_m = 6.0f;    // 24 s at the simulated drone's 0.25 m/s
 
   explore::SessionConfig& s = c.session;
   s.budget_s = 20.0f;
@@ -66,6 +67,8 @@ MissionConfig default_mission_config() {
   c.drone.body_radius_m = 0.25;
   return c;
 }
+
+void use_revisit_first(explore::ExplorerConfig* explorer) { explorer->revisit.enabled = true; }
 
 void use_gated_dynamic_gain(explore::GainConfig* gain) {
   gain->dynamic_on = true;
@@ -154,6 +157,31 @@ std::vector<ConfigParam> config_params(MissionConfig& c) {
       {"gain.term_grid_voxels",
        "voxels (8 bytes each) of the per-replan term grid; 0 or smaller than the world: none",
        T::kUint, &e.gain.term_grid_voxels},
+      {"revisit.enabled",
+       "each session first flies to the view of the likeliest changes, and parks at home facing "
+       "them (not in the thesis)",
+       T::kBool, &e.revisit.enabled},
+      {"revisit.min_changes", "only voxels seen to change this often (n_fo + n_of) count", T::kUint,
+       &e.revisit.min_changes},
+      {"revisit.min_transition_p", "and whose p_fo (free) or p_of (occupied) is at least this",
+       T::kFloat, &e.revisit.min_transition_p},
+      {"revisit.min_mean_change_p",
+       "fly only to a view whose changing voxels changed since last seen with this mean "
+       "probability",
+       T::kFloat, &e.revisit.min_mean_change_p},
+      {"revisit.max_blocks", "heaviest changing 8^3 blocks kept for scoring views", T::kUint,
+       &e.revisit.max_blocks},
+      {"revisit.candidates", "view positions tried per session", T::kUint, &e.revisit.candidates},
+      {"revisit.min_view_m", "candidates lie at least this far from a changing block", T::kFloat,
+       &e.revisit.min_view_m},
+      {"revisit.max_view_m", "and at most this far (and views are scored on what lies this close)",
+       T::kFloat, &e.revisit.max_view_m},
+      {"revisit.max_distance_m", "views farther than this from home are not flown to", T::kFloat,
+       &e.revisit.max_distance_m},
+      {"revisit.lambda", "a view's expected changes are discounted by exp(-lambda * distance)",
+       T::kFloat, &e.revisit.lambda},
+      {"revisit.min_expected_changes", "no detour for a best view expecting fewer changed voxels",
+       T::kFloat, &e.revisit.min_expected_changes},
       {"session.budget_s", "exploring time per session (thesis: 20 s); 0 = none", T::kFloat,
        &c.session.budget_s},
       {"session.budget_m", "exploring distance per session; 0 = none", T::kFloat,

@@ -52,6 +52,10 @@ MissionConfig default_mission_config();
 // wβ alone mostly rewards rarely seen static space (its prior p is 1/2).
 constexpr float kGatedDynamicWeight = 200.0f;
 void use_gated_dynamic_gain(explore::GainConfig* gain);
+// Revisit's revisit-first sessions (`--dynamic-gain revisit`): the thesis gain, and each session
+// first flies to the view from which the most voxels are expected to have changed since they were
+// last seen (explore::RevisitViewFinder), when one expects at least one.
+void use_revisit_first(explore::ExplorerConfig* explorer);
 
 // One named, documented parameter of MissionConfig (for config files and the report).
 struct ConfigParam {

@@ -125,6 +125,9 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
       << ", \"returned_home\": " << (s.returned_home ? "true" : "false")
       << ", \"used_trail\": " << (s.used_trail ? "true" : "false")
       << ", \"legs_blocked\": " << s.legs_blocked
+      << ", \"revisit_planned\": " << (s.revisit_planned ? "true" : "false")
+      << ", \"revisit_reached\": " << (s.revisit_reached ? "true" : "false")
+      << ", \"revisit_expected_changes\": " << num(s.revisit_expected_changes)
       << ", \"ended_no_gain\": " << (s.ended_no_gain ? "true" : "false")
       << ", \"known_voxels\": " << s.known_voxels << ", \"explored_m3\": " << num(s.explored_m3)
       << ", \"observed_voxels\": " << s.observed_voxels
@@ -192,16 +195,18 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
   {
     std::ofstream f(dir + "/sessions.csv");
     f << "session,duration_s,explore_s,distance_m,replans,collisions,returned_home,ended_no_gain,"
-         "used_trail,legs_blocked,known_voxels,observed_voxels,staleness_at_start,regions_"
-         "visited\n";
+         "used_trail,legs_blocked,revisit_planned,revisit_reached,revisit_expected_changes,known_"
+         "voxels,observed_voxels,staleness_at_start,regions_visited\n";
     for (const SessionRecord& s : r.records) {
       std::string regions;
       for (const std::string& g : s.regions_visited) regions += (regions.empty() ? "" : " ") + g;
       f << s.session << "," << num(s.duration_s) << "," << num(s.explore_s) << ","
         << num(s.distance_m) << "," << s.replans << "," << s.collisions << ","
         << (s.returned_home ? 1 : 0) << "," << (s.ended_no_gain ? 1 : 0) << ","
-        << (s.used_trail ? 1 : 0) << "," << s.legs_blocked << "," << s.known_voxels << ","
-        << s.observed_voxels << "," << num(s.staleness) << "," << regions << "\n";
+        << (s.used_trail ? 1 : 0) << "," << s.legs_blocked << "," << (s.revisit_planned ? 1 : 0)
+        << "," << (s.revisit_reached ? 1 : 0) << "," << num(s.revisit_expected_changes) << ","
+        << s.known_voxels << "," << s.observed_voxels << "," << num(s.staleness) << "," << regions
+        << "\n";
     }
     wrote.push_back({dir + "/sessions.csv", "one line per session"});
   }
