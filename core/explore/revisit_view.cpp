@@ -49,8 +49,10 @@ Status RevisitViewFinder::init(const RevisitConfig& config, const GainConfig& ca
   config_ = config;
   res_m_ = resolution_m;
   half_vfov_rad_ = 0.5f * camera.vfov_rad;
-  // Views are scored on what lies within max_view_m: a camera sees far things at few pixels.
-  range_m_ = camera.range_m < config.max_view_m ? camera.range_m : config.max_view_m;
+  // Views to fly to are scored on what lies within max_view_m (a camera sees far things at few
+  // pixels); parking, which costs nothing, on all the camera sees.
+  camera_range_m_ = camera.range_m;
+  view_range_m_ = camera.range_m < config.max_view_m ? camera.range_m : config.max_view_m;
   bounds_ = bounds;
   window_bins_ = window;
   block_count_ = 0;
@@ -202,8 +204,8 @@ bool RevisitViewFinder::sight_line_clear(const VoxelSource& map, const plan::Vec
   }
 }
 
-float RevisitViewFinder::score(const VoxelSource& map, const plan::Vec3f& c, float* yaw_rad,
-                               float* voxels, std::uint32_t* seen) {
+float RevisitViewFinder::score(const VoxelSource& map, const plan::Vec3f& c, float range_m,
+                               float* yaw_rad, float* voxels, std::uint32_t* seen) {
   const std::uint32_t n = config_.yaw_bins;
   for (std::uint32_t i = 0; i < n; ++i) {
     bins_[i] = 0.0f;
@@ -216,7 +218,7 @@ float RevisitViewFinder::score(const VoxelSource& map, const plan::Vec3f& c, flo
     const plan::Vec3f d = b.centroid - c;
     const float horizontal = std::sqrt(d.x * d.x + d.y * d.y);
     const float dist = plan::norm(d);
-    if (dist > range_m_ || dist < 1e-3f) continue;
+    if (dist > range_m || dist < 1e-3f) continue;
     if (std::fabs(std::atan2(d.z, horizontal)) > half_vfov_rad_) continue;
     if (!sight_line_clear(map, c, b)) continue;
     std::uint32_t bin = static_cast<std::uint32_t>((std::atan2(d.y, d.x) + kPi) / bin_rad);
@@ -272,7 +274,8 @@ Status RevisitViewFinder::park_yaw(const VoxelSource& map, const plan::Vec3f& po
   float voxels = 0.0f;
   std::uint32_t seen = 0;
   float yaw = 0.0f;
-  const float expected = block_count_ == 0 ? 0.0f : score(map, position, &yaw, &voxels, &seen);
+  const float expected =
+      block_count_ == 0 ? 0.0f : score(map, position, camera_range_m_, &yaw, &voxels, &seen);
   if (expected_changes != nullptr) *expected_changes = expected;
   if (block_count_ == 0 || expected < config_.min_expected_changes) return Status::kNotFound;
   *yaw_rad = yaw;
@@ -311,7 +314,7 @@ Status RevisitViewFinder::find(const VoxelSource& map, plan::EdgeChecker& checke
     float yaw = 0.0f;
     std::uint32_t seen = 0;
     float voxels = 0.0f;
-    const float expected = score(map, c, &yaw, &voxels, &seen);
+    const float expected = score(map, c, view_range_m_, &yaw, &voxels, &seen);
     const float discounted = expected * std::exp(-config_.lambda * flight);
     if (expected >= config_.min_expected_changes &&
         expected >= config_.min_mean_change_p * voxels && discounted > best) {

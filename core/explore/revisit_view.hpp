@@ -29,9 +29,11 @@ struct RevisitConfig {
   float lambda = 0.05f;                // a view's score is discounted by exp(-lambda * distance)
   float min_expected_changes = 30.0f;  // a view expecting fewer changed voxels: no detour
   // A view is flown to only when the voxels it sees changed since last seen with at least this
-  // mean probability: a thing that changes with p = 1/2 per session is then revisited every
-  // other session (1 - (1/2)^2 = 0.75), not in every one (0.5), which leaves time for the rest.
-  float min_mean_change_p = 0.6f;
+  // mean probability. A thing that changes with p = 1/2 per session is at 0.5 one session after
+  // it was seen and at 0.75 after two: just above 0.5 it is revisited every other session, and
+  // more often while its estimates run above 1/2, which leaves time for the rest (tuned on the
+  // built-in worlds: see core/explore/README.md).
+  float min_mean_change_p = 0.52f;
   std::uint32_t yaw_bins = 36;  // headings a view is scored in (the window: the gain's hfov)
 };
 
@@ -91,14 +93,15 @@ class RevisitViewFinder {
   void keep_block(const Block& b);
   bool sight_line_clear(const VoxelSource& map, const plan::Vec3f& from, const Block& to) const;
   // Expected changed voxels seen from c at the best yaw; *voxels: the changing voxels seen.
-  float score(const VoxelSource& map, const plan::Vec3f& c, float* yaw_rad, float* voxels,
-              std::uint32_t* seen);
+  float score(const VoxelSource& map, const plan::Vec3f& c, float range_m, float* yaw_rad,
+              float* voxels, std::uint32_t* seen);
 
   RevisitConfig config_{};
   bool next_session_ = false;  // weigh for the next session (park_yaw), not this one
   float res_m_ = 0.1f;
   float half_vfov_rad_ = 0.5f;
-  float range_m_ = 7.0f;
+  float camera_range_m_ = 7.0f;
+  float view_range_m_ = 4.0f;
   plan::Aabb bounds_{};
   Block* blocks_ = nullptr;
   std::uint32_t block_count_ = 0;
