@@ -180,6 +180,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
     rec.legs_blocked = st.legs_blocked;
     rec.revisit_planned = st.revisit_planned;
     rec.revisit_reached = st.revisit_reached;
+    rec.parked_facing_changes = st.parked_facing_changes;
     rec.revisit_expected_changes = st.revisit_expected_changes;
     rec.ended_no_gain = st.ended_no_gain;
     rec.state = rec.timed_out ? "timed out" : explore::session_state_name(controller->state());

@@ -17,8 +17,8 @@ struct SessionRecord {
            blacklisted = 0, home_searches = 0, spins = 0,
            legs_blocked = 0;  // flights stopped because a scan showed the leg blocked
   bool returned_home = false, used_trail = false, ended_no_gain = false, timed_out = false;
-  bool revisit_planned = false,
-       revisit_reached = false;  // the revisit view (--dynamic-gain revisit)
+  // The revisit view and parking facing the likeliest changes (--dynamic-gain revisit).
+  bool revisit_planned = false, revisit_reached = false, parked_facing_changes = false;
   double revisit_expected_changes = 0;
   std::uint64_t known_voxels = 0;     // map voxels known at the end of the session
   std::uint64_t observed_voxels = 0;  // grid voxels observed in the session

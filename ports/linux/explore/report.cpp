@@ -128,6 +128,7 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
       << ", \"revisit_planned\": " << (s.revisit_planned ? "true" : "false")
       << ", \"revisit_reached\": " << (s.revisit_reached ? "true" : "false")
       << ", \"revisit_expected_changes\": " << num(s.revisit_expected_changes)
+      << ", \"parked_facing_changes\": " << (s.parked_facing_changes ? "true" : "false")
       << ", \"ended_no_gain\": " << (s.ended_no_gain ? "true" : "false")
       << ", \"known_voxels\": " << s.known_voxels << ", \"explored_m3\": " << num(s.explored_m3)
       << ", \"observed_voxels\": " << s.observed_voxels
