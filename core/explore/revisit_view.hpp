@@ -22,7 +22,7 @@ struct RevisitConfig {
   std::uint32_t min_changes = 2;
   float min_transition_p = 0.3f;
   std::uint32_t max_blocks = 256;      // changing blocks kept (the heaviest), fixed at init
-  std::uint32_t candidates = 96;       // view positions tried per search
+  std::uint32_t candidates = 96;       // view positions tried per search (besides the start)
   float min_view_m = 1.0f;             // candidates lie this far ...
   float max_view_m = 4.0f;             // ... to this far from a changing block's centroid
   float max_distance_m = 12.0f;        // views farther than this from the start are not tried
@@ -51,10 +51,11 @@ struct RevisitView {
 // since they were last seen. A voxel seen to change (n_fo + n_of >= min_changes) and last seen
 // Δ sessions ago, with p = p_fo if the map holds it free and p_of if occupied, has changed since
 // with probability 1 - (1 - p)^Δ; a block's weight is the sum over its voxels (voxels seen in
-// the open session weigh nothing). Candidates are drawn around the heaviest blocks, must be free
-// for the body (the edge checker), and are scored by the weight of the blocks they see: within
-// range and the vertical FOV, line of sight through no occupied voxel outside the block, in the
-// best window of yaw bins the horizontal FOV covers; then discounted by the distance to fly.
+// the open session, or with a face neighbour never observed, weigh nothing). Candidates are the
+// start and points drawn around blocks chosen by weight; each must be free for the body (the
+// edge checker). A candidate scores the weight of the blocks it sees (within max_view_m and the
+// vertical FOV, line of sight through no occupied voxel outside the block) in the best window of
+// yaw bins the horizontal FOV covers, discounted by the distance to fly.
 // Bounded work: bounds' blocks x 512 to weigh, candidates x max_blocks sight lines to score.
 // All memory from the arena at init; find() never allocates.
 class RevisitViewFinder {
@@ -65,7 +66,8 @@ class RevisitViewFinder {
   Status init(const RevisitConfig& config, const GainConfig& camera, float resolution_m,
               const plan::Aabb& bounds, MemoryArena& arena);
 
-  // kOk with the best view; kNotFound when no candidate expects min_expected_changes;
+  // kOk with the best view; kNotFound when no candidate expects min_expected_changes at a mean
+  // of min_mean_change_p;
   // kOutOfBounds for a start that is not finite or outside the bounds.
   Status find(const VoxelSource& map, plan::EdgeChecker& checker, const plan::Vec3f& start,
               Rng& rng, RevisitView* out);
