@@ -1,0 +1,112 @@
+#pragma once
+// Internal to core/map: what the files of DynamicMap's implementation share (the scan scratch's
+// and the dense grid's structures, constants, bit helpers). Not part of the map's API.
+#include <cstddef>
+#include <cstdint>
+
+#include "core/map/dynamic_map.hpp"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define REVISIT_MAP_AVX2 1
+#endif
+
+namespace revisit::map {
+
+// Pending updates of one block during one scan: a voxel is in the scan's free set if its miss
+// bit is set, in the occupied set if its hit bit is set (hit wins when both are).
+struct DynamicMap::ScanBlock {
+  std::uint32_t slot;
+  std::uint32_t unused;
+  std::uint64_t miss[8];
+  std::uint64_t hit[8];
+  // Scan entries of the 6 face neighbours (index 2 * axis + (step > 0)), kNone until a ray
+  // crossed that face in this scan: most block changes of a ray skip the lookup.
+  std::uint32_t neighbour[6];
+};
+
+// One ray of the dense grid queued for the SIMD kernel: VoxelRay's state at the origin voxel
+// (t of the next crossing, kNever for an axis without steps; t step; steps left) per axis. Its
+// hit is marked when it is queued.
+struct DynamicMap::LocalRay {
+  double t[3];
+  double dt[3];
+  std::int64_t left[3];
+  std::int64_t stride[3];  // change of the miss bitmap's bit index per step: +-1, +-G, +-G^2, 0
+  std::int64_t total;      // steps left in all
+};
+
+namespace detail {
+constexpr int kLaneCount = 8;  // 64-bit lanes of an AVX-512 register (AVX2 uses the first 4)
+}  // namespace detail
+
+// The SIMD kernel's lanes between batches of one scan (a ray keeps its lane until it is done).
+struct DynamicMap::LocalLanes {
+  double t[3][detail::kLaneCount];
+  double dt[3][detail::kLaneCount];
+  std::int64_t left[3][detail::kLaneCount];
+  std::int64_t stride[3][detail::kLaneCount];
+  std::int64_t bit[detail::kLaneCount];  // the current voxel's bit index in the miss bitmap
+  std::int64_t rem[detail::kLaneCount];  // steps left (0: no ray in the lane)
+};
+
+namespace detail {
+
+constexpr std::uint32_t kLocalBatch = 64;
+constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
+constexpr int kLanes = kLaneCount;
+constexpr std::size_t kLocalLanesBytes = 14 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
+constexpr std::uint32_t kNone = BlockIndex::kNone;
+
+inline std::uint64_t rotl(std::uint64_t v, unsigned r) {
+  return (v << r) | (v >> ((64u - r) & 63u));
+}
+
+// Keeps the compiler from folding a loop rotate into the rare path's fix-up, which would make it
+// keep both the old and the next mask live (an extra move on every step). Emits no code.
+inline void opaque(std::uint64_t& v) { asm("" : "+r"(v)); }
+
+// Steps of one axis until its next event: a block crossing (crosses) or its last step.
+inline void start_run(std::uint32_t left, std::uint32_t to_boundary, std::uint32_t& count,
+                      std::uint32_t& rest, bool& crosses) {
+  if (left >= to_boundary) {
+    count = to_boundary;
+    rest = left - to_boundary;
+    crosses = true;
+  } else {
+    count = left;
+    rest = 0;
+    crosses = false;
+  }
+}
+
+}  // namespace detail
+
+// Inline members the scalar grid path and the SIMD set-up both call once per ray.
+// Marks grid voxel (x, y, z) (coordinates from the grid's first voxel) in its block's hit mask.
+inline void DynamicMap::mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z) {
+  const std::uint64_t dim = local_dim_;
+  const std::uint64_t block =
+      static_cast<std::uint64_t>(x >> 3) +
+      dim * (static_cast<std::uint64_t>(y >> 3) + dim * static_cast<std::uint64_t>(z >> 3));
+  local_masks_[local_hit_words_ + block * 8 + static_cast<std::uint64_t>(z & 7)] |=
+      std::uint64_t{1} << ((x & 7) | ((y & 7) << 3));
+  local_dirty_[block] = 1;
+}
+
+// The ray just written at the queue's end (end voxel kb) joins the queue: the scan's box grows
+// to its end voxel, its hit is marked, and a full queue is traced.
+inline void DynamicMap::commit_local_ray(const std::int32_t kb[3], bool hit_end) {
+  for (int i = 0; i < 3; ++i) {
+    local_box_lo_[i] = kb[i] < local_box_lo_[i] ? kb[i] : local_box_lo_[i];
+    local_box_hi_[i] = kb[i] > local_box_hi_[i] ? kb[i] : local_box_hi_[i];
+  }
+  if (hit_end) {
+    mark_local_hit(kb[0] - 8 * static_cast<std::int64_t>(local_lo_[0]),
+                   kb[1] - 8 * static_cast<std::int64_t>(local_lo_[1]),
+                   kb[2] - 8 * static_cast<std::int64_t>(local_lo_[2]));
+  }
+  if (++local_queued_ == detail::kLocalBatch) trace_local_batch(false);
+}
+
+}  // namespace revisit::map
