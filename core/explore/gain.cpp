@@ -3,41 +3,19 @@
 #include <cmath>
 #include <cstring>
 
+#include "core/explore/gain_detail.hpp"
+
 namespace revisit::explore {
+
+using namespace detail;  // NOLINT(google-build-using-namespace): the implementation's own helpers
+
 namespace {
-
-constexpr float kPi = 3.14159265358979f;
-constexpr float kTwoPi = 6.28318530717959f;
-constexpr float kMaxBinRad = 10.0f * kPi / 180.0f + 1.0e-6f;
-constexpr std::uint32_t kSigmaEntries = 256;
-constexpr std::uint32_t kMaxInflation = 16;
-
-// Ray parameters in fixed point: voxel units with 32 fraction bits. Integer compares and
-// selects keep the traversal's loop-carried chain to a few cycles per step; with float state
-// each step waits on a compare, a data-dependent branch and a store-to-load round trip.
-using RayTime = std::uint64_t;
-constexpr double kRayTimeOne = 4294967296.0;  // 2^32
-constexpr float kRayTimeMax = 1073741824.0f;  // 2^30 voxels: far beyond any range
-
-RayTime to_ray_time(float t) {
-  const float c = t < 0.0f ? 0.0f : (t > kRayTimeMax ? kRayTimeMax : t);
-  return static_cast<RayTime>(static_cast<double>(c) * kRayTimeOne);
-}
-
-// All ones if the 64-bit difference d is negative as a signed value, else zero.
-RayTime sign_mask(RayTime d) { return RayTime{0} - (d >> 63); }
 
 float wrap_pi(float a) {
   while (a > kPi) a -= kTwoPi;
   while (a <= -kPi) a += kTwoPi;
   return a;
 }
-
-// Factor of a term by whether another ray already holds it (terms are finite and >= 0, so the
-// product is the term or +0).
-constexpr float kKeep[2] = {1.0f, 0.0f};
-
-std::int32_t floor_to_int(float v) { return static_cast<std::int32_t>(std::floor(v)); }
 
 // Ray directions in evaluation order: bin-major, then column, then row.
 void ray_direction(const GainConfig& c, std::uint32_t ray, float out[3]) {
@@ -60,39 +38,6 @@ void ray_direction(const GainConfig& c, std::uint32_t ray, float out[3]) {
 }
 
 }  // namespace
-
-struct GainEvaluator::Layout {
-  std::uint32_t rays = 0;
-  std::uint32_t window = 0;
-  float near_radius_m = 0.0f;
-  std::uint32_t near_side = 0;    // voxels along x and along y
-  std::uint32_t near_height = 0;  // voxels along z
-  std::size_t near_bytes = 0;
-  std::size_t template_steps = 0;       // all rays' voxels to range (with a term grid)
-  std::size_t template_near_steps = 0;  // of those, within the near field
-};
-
-// The traversal state of one ray: its steps and the fixed-point times of the next boundary per
-// axis (where it is in the map or the grid is the walker's).
-struct GainEvaluator::RayState {
-  std::int32_t step[3];
-  RayTime tx, ty, tz, dtx, dty, dtz;
-  RayTime t = 0;
-  // One traversal step into the next voxel along the axis whose boundary comes first (ties:
-  // y before x, x or y before z). Masks, not branches: which axis comes first is unpredictable.
-  std::uint32_t advance() {
-    // Times stay below 2^62, so a difference's sign bit is the comparison, as a full mask.
-    const RayTime x_first = sign_mask(tx - ty);  // all ones when tx < ty
-    const RayTime t_xy = ty + ((tx - ty) & x_first);
-    const RayTime on_z = sign_mask(tz - t_xy);  // all ones when tz < t_xy
-    t = t_xy + ((tz - t_xy) & on_z);
-    const RayTime on_y = ~x_first & ~on_z;
-    tx += dtx & x_first & ~on_z;
-    ty += dty & on_y;
-    tz += dtz & on_z;
-    return static_cast<std::uint32_t>((on_z & 2u) | (on_y & 1u));
-  }
-};
 
 void GainEvaluator::setup_ray(const float dir[3], RaySetup* setup) {
   // Components within 1e-9 of zero: the ray never crosses that axis' boundaries.
@@ -126,19 +71,6 @@ GainEvaluator::RayState GainEvaluator::ray_from(const RaySetup& setup, const flo
   r.dtz = setup.t_delta[2];
   return r;
 }
-
-namespace {
-// The walk enters the origin voxel at t = 0 and then takes every boundary crossing in time
-// order; a crossing on axis a happens at t0 + j * dt (exact: integer adds).
-std::uint32_t count_steps(const RayTime t0[3], const RayTime dt[3], RayTime end_t) {
-  if (end_t == 0) return 0;
-  std::uint64_t n = 1;
-  for (int a = 0; a < 3; ++a) {
-    if (end_t > t0[a]) n += (end_t - t0[a] - 1u) / dt[a] + 1u;
-  }
-  return static_cast<std::uint32_t>(n);
-}
-}  // namespace
 
 std::uint64_t GainEvaluator::range_end_time(const GainConfig& c, float res) {
   return to_ray_time(c.range_m * (1.0f / res) - 1.0e-3f);  // as evaluate() cuts a ray at range
@@ -395,88 +327,6 @@ void GainEvaluator::read_sessions(const VoxelSource& map) {
   open_stamp_ = open_session_ == 0u ? 0x10000u : open_session_;
 }
 
-void GainEvaluator::hold_map(const VoxelSource& map) {
-  forget_blocks();
-  hold_blocks_ = true;
-  build_term_grid(map);
-}
-
-void GainEvaluator::release_map() {
-  forget_blocks();
-  hold_blocks_ = false;
-  grid_ready_ = false;
-}
-
-bool GainEvaluator::term_grid_geometry() {
-  const float lo_m[3] = {config_.bounds.min.x, config_.bounds.min.y, config_.bounds.min.z};
-  const float hi_m[3] = {config_.bounds.max.x, config_.bounds.max.y, config_.bounds.max.z};
-  std::uint64_t voxels = 1;
-  for (int a = 0; a < 3; ++a) {
-    const double lo = std::floor(static_cast<double>(lo_m[a]) / static_cast<double>(res_m_)) - 1.0;
-    const double hi = std::floor(static_cast<double>(hi_m[a]) / static_cast<double>(res_m_)) + 1.0;
-    if (!(hi - lo + 1.0 <= static_cast<double>(grid_capacity_)) ||
-        !(lo >= -static_cast<double>(map::kMaxVoxelCoord))) {
-      return false;
-    }
-    grid_lo_[a] = static_cast<std::int32_t>(lo);
-    grid_dim_[a] = static_cast<std::int32_t>(hi - lo + 1.0);
-    voxels *= static_cast<std::uint64_t>(grid_dim_[a]);
-  }
-  if (voxels > grid_capacity_) return false;
-  grid_stride_[0] = 1;
-  grid_stride_[1] = grid_dim_[0];
-  grid_stride_[2] = grid_dim_[0] * grid_dim_[1];
-  return true;
-}
-
-void GainEvaluator::build_term_grid(const VoxelSource& map) {
-  grid_ready_ = false;
-  if (grid_ == nullptr || map.resolution_m() != res_m_) return;
-  if (!grid_fits_) {
-    ++stats_.term_grid_too_small;
-    return;
-  }
-  read_sessions(map);
-  // Block by block: one look-up per block, then its voxels that lie in the grid.
-  const std::int32_t* lo = grid_lo_;
-  const std::int32_t hi[3] = {lo[0] + grid_dim_[0] - 1, lo[1] + grid_dim_[1] - 1,
-                              lo[2] + grid_dim_[2] - 1};
-  for (std::int32_t bz = lo[2] >> 3; bz <= hi[2] >> 3; ++bz) {
-    for (std::int32_t by = lo[1] >> 3; by <= hi[1] >> 3; ++by) {
-      for (std::int32_t bx = lo[0] >> 3; bx <= hi[0] >> 3; ++bx) {
-        bool checked = false;
-        const map::Voxel* block = lookup_block(map, bx, by, bz, &checked);
-        const bool dynamic_here = config_.dynamic_on && !checked;
-        const std::int32_t x0 = bx * 8 > lo[0] ? bx * 8 : lo[0];
-        const std::int32_t x1 = bx * 8 + 7 < hi[0] ? bx * 8 + 7 : hi[0];
-        const std::int32_t y0 = by * 8 > lo[1] ? by * 8 : lo[1];
-        const std::int32_t y1 = by * 8 + 7 < hi[1] ? by * 8 + 7 : hi[1];
-        const std::int32_t z0 = bz * 8 > lo[2] ? bz * 8 : lo[2];
-        const std::int32_t z1 = bz * 8 + 7 < hi[2] ? bz * 8 + 7 : hi[2];
-        for (std::int32_t z = z0; z <= z1; ++z) {
-          for (std::int32_t y = y0; y <= y1; ++y) {
-            VoxelTerms* row = grid_ + ((z - lo[2]) * grid_stride_[2] +
-                                       (y - lo[1]) * grid_stride_[1] + (x0 - lo[0]));
-            if (block == nullptr) {  // never observed: unknown throughout (most of the grid)
-              const VoxelTerms unknown{unknown_term_, 0.0f};
-              for (std::int32_t x = x0; x <= x1; ++x, ++row) *row = unknown;
-              continue;
-            }
-            const map::Voxel* row_voxels = block + (((y & 7) << 3) | ((z & 7) << 6));
-            for (std::int32_t x = x0; x <= x1; ++x, ++row) {
-              float now, dyn;
-              if (voxel_terms(row_voxels[x & 7], dynamic_here, &now, &dyn)) dyn = -1.0f;
-              *row = VoxelTerms{now, dyn};
-            }
-          }
-        }
-      }
-    }
-  }
-  grid_ready_ = true;
-  ++stats_.term_grids_built;
-}
-
 float GainEvaluator::sigmoid(std::uint32_t sessions_since_seen) const {
   return sigma_table_[sessions_since_seen < kSigmaEntries ? sessions_since_seen
                                                           : kSigmaEntries - 1u];
@@ -498,23 +348,6 @@ void GainEvaluator::best_window(std::uint32_t* first_bin, float* gain) const {
   }
   *first_bin = best;
   *gain = best_gain;
-}
-
-// Block (bx, by, bz) through the direct-mapped cache. The hit path is inlined into the rays'
-// loops; a call there would spill their registers at every block a ray enters.
-inline const map::Voxel* GainEvaluator::lookup_block(const VoxelSource& map, std::int32_t bx,
-                                                     std::int32_t by, std::int32_t bz,
-                                                     bool* checked) {
-  const std::uint32_t h =
-      (static_cast<std::uint32_t>(bx) * 73856093u ^ static_cast<std::uint32_t>(by) * 19349663u ^
-       static_cast<std::uint32_t>(bz) * 83492791u) &
-      (kBlockCacheSize - 1u);
-  BlockCacheEntry& e = block_cache_[h];
-  if (e.generation == generation_ && e.x == bx && e.y == by && e.z == bz) {
-    *checked = e.checked;
-    return e.voxels;
-  }
-  return fill_block(map, &e, bx, by, bz, checked);
 }
 
 __attribute__((noinline)) const map::Voxel* GainEvaluator::fill_block(
@@ -595,256 +428,6 @@ Status GainEvaluator::evaluate(const VoxelSource& map, const plan::Vec3f& p, Gai
   ++stats_.evaluations;
   stats_.voxel_steps += steps;
   return Status::kOk;
-}
-
-// Reads the voxels a ray enters from the map, block by block through the block cache.
-struct GainEvaluator::BlockWalker {
-  GainEvaluator* self;
-  const VoxelSource* map;
-  const map::Voxel* block;
-  bool dynamic_here;  // the dynamic term in this block: on, and not checked in the open session
-  std::int32_t local;
-  std::int32_t block_key[3];
-  std::int32_t local_step[3];
-  std::int32_t face[3];  // the axis' in-block bits at the face the ray leaves through
-  const std::int32_t* step;
-
-  bool in_unknown_block() const { return block == nullptr; }
-  // Moves along `axis`; true when that left the block (the next one is not looked up yet).
-  bool move_in_block(std::uint32_t axis) {
-    static constexpr std::int32_t kFaceBits[3] = {7, 7 << 3, 7 << 6};
-    if ((local & kFaceBits[axis]) == face[axis]) {
-      local ^= kFaceBits[axis];
-      block_key[axis] += step[axis];
-      return true;
-    }
-    local += local_step[axis];
-    return false;
-  }
-  void enter_block() {
-    bool checked = false;
-    block = self->lookup_block(*map, block_key[0], block_key[1], block_key[2], &checked);
-    dynamic_here = self->config_.dynamic_on && !checked;
-  }
-  void move(std::uint32_t axis) {
-    if (move_in_block(axis)) enter_block();
-  }
-  bool terms(float* now, float* dyn) const {
-    if (block == nullptr) {
-      *now = self->unknown_term_;
-      *dyn = 0.0f;
-      return false;
-    }
-    return self->voxel_terms(block[local], dynamic_here, now, dyn);
-  }
-};
-
-// The terms of one voxel: `now` counts at once, `dyn` (a free voxel's dynamic term) only if no
-// occupied voxel follows within the inflation. Returns whether the voxel is occupied.
-inline bool GainEvaluator::voxel_terms(const map::Voxel& v, bool dynamic_here, float* now,
-                                       float* dyn) const {
-  *dyn = 0.0f;
-  if (v.occupancy == map::kUnknownOccupancy) {
-    *now = unknown_term_;
-    return false;
-  }
-  const bool occupied = v.occupancy >= 0;
-  float term = 0.0f;
-  const std::uint32_t seen = map::last_session(v);
-  if (seen != open_stamp_) {  // not yet seen in the open session
-    const std::uint32_t since = current_session_ - seen;
-    term = revisit_term_[since < kSigmaEntries ? since : kSigmaEntries - 1u];
-    if (dynamic_here) {
-      const std::uint32_t fo = map::n_fo(v);
-      const std::uint32_t of = map::n_of(v);
-      if (fo + of >= config_.dynamic_min_changes) {
-        if (occupied) {
-          term += occ_dyn_factor_[of] * recip_[map::n_occ(v)];
-        } else {
-          *dyn = free_dyn_factor_[fo] * recip_[map::n_free(v)];
-        }
-      }
-    }
-  }
-  *now = term;
-  return occupied;
-}
-
-// Walks one ray (end_t = where counting stops) and returns its gain. The walker and the ray
-// state are copies: locals whose address never escapes stay in registers (through references,
-// every byte store to the near field would force them back to memory).
-template <class Walker>
-float GainEvaluator::walk_ray(Walker w, RayState r, RayTime end_t, std::uint32_t* steps) {
-  const std::int32_t side = static_cast<std::int32_t>(near_side_);
-  const std::int32_t near_step[3] = {r.step[0], r.step[1] * side, r.step[2] * side * side};
-  const RayTime near_t = to_ray_time(near_radius_m_ * inv_res_);
-  const float unknown_term = unknown_term_;
-
-  // A free voxel's dynamic term counts once, from the first ray that passes it with no
-  // occupied voxel within `inflation` steps after it (bit 1 of its near-field byte); its other
-  // terms count from the first ray that enters it (bit 0).
-  std::uint8_t* const near = near_field_;
-  float sum = 0.0f;      // terms that count at once
-  float dyn_sum = 0.0f;  // free voxels' dynamic terms, less those an occupied voxel cancels
-  // The dynamic terms of the last kMaxInflation steps (slot = step & kRingMask), and for steps in
-  // the near field the voxel's near-field index (its claim, if the term is not zero).
-  constexpr std::uint32_t kRingMask = kMaxInflation - 1u;
-  static_assert((kMaxInflation & kRingMask) == 0, "the ring's size is a power of two");
-  float ring[kMaxInflation];
-  std::uint32_t ring_voxel[kMaxInflation];
-  const std::int32_t inflation = static_cast<std::int32_t>(config_.inflation_steps);
-  std::int32_t near_idx = near_origin_index_;
-  std::int32_t n = 0;
-  std::int32_t near_last = 0;  // last step taken inside the near field
-  // Free voxels within `inflation` steps before the occupied one at step n carry no dynamic
-  // term; in the near field their claims are given back for later rays.
-  auto cancel_before = [&]() {
-    for (std::int32_t s = n - inflation > 1 ? n - inflation : 1; s < n; ++s) {
-      const std::uint32_t k = static_cast<std::uint32_t>(s) & kRingMask;
-      dyn_sum -= ring[k];
-      if (s <= near_last && ring[k] != 0.0f) {
-        near[ring_voxel[k]] = static_cast<std::uint8_t>(near[ring_voxel[k]] & ~2u);
-      }
-    }
-    *steps += static_cast<std::uint32_t>(n);
-    return sum + dyn_sum;
-  };
-  // Voxels that may be shared with other rays: each is claimed in its near-field byte.
-  const RayTime near_end = near_t < end_t ? near_t : end_t;
-  while (r.t < near_end) {
-    ++n;
-    near_last = n;
-    const std::uint32_t idx = static_cast<std::uint32_t>(near_idx);
-    const std::uint32_t held = near[idx];
-    // Claims both bits: a voxel whose dynamic term is zero may hold bit 1 for good (the term is
-    // the voxel's own, zero for every ray). Another ray's claims make the terms +0: a product
-    // with 1 or 0, no branch.
-    near[idx] = static_cast<std::uint8_t>(held | 3u);
-    float now, dyn;
-    const bool occupied = w.terms(&now, &dyn);
-    sum += now * kKeep[held & 1u];
-    if (occupied) return cancel_before();
-    dyn *= kKeep[(held >> 1) & 1u];
-    const std::uint32_t k = static_cast<std::uint32_t>(n) & kRingMask;
-    ring[k] = dyn;
-    ring_voxel[k] = idx;
-    dyn_sum += dyn;
-    const std::uint32_t axis = r.advance();
-    near_idx += near_step[axis];
-    w.move(axis);
-  }
-  // Beyond the near field no voxel is shared: nothing to claim.
-  while (r.t < end_t) {
-    if (w.in_unknown_block()) {
-      // An unobserved block is unknown throughout: count the voxels to where the ray leaves it
-      // without reading any.
-      std::uint32_t k = 0;
-      bool left = false;
-      do {
-        ++k;
-        left = w.move_in_block(r.advance());
-      } while (!left && r.t < end_t);
-      const std::int32_t first = n + 1;
-      n += static_cast<std::int32_t>(k);
-      sum += unknown_term * static_cast<float>(k);
-      // The skipped steps hold no dynamic term.
-      for (std::int32_t s = n - inflation + 1 > first ? n - inflation + 1 : first; s <= n; ++s) {
-        ring[static_cast<std::uint32_t>(s) & kRingMask] = 0.0f;
-      }
-      if (left && r.t < end_t) w.enter_block();
-      continue;
-    }
-    ++n;
-    float now, dyn;
-    const bool occupied = w.terms(&now, &dyn);
-    sum += now;
-    if (occupied) return cancel_before();
-    ring[static_cast<std::uint32_t>(n) & kRingMask] = dyn;
-    dyn_sum += dyn;
-    w.move(r.advance());
-  }
-  *steps += static_cast<std::uint32_t>(n);
-  return sum + dyn_sum;
-}
-
-// A ray on the term grid, its voxels read from its template instead of stepped: the same voxels
-// in the same order as walk_ray on the blocks, and the same sums up to rounding (walk_ray adds
-// the voxels of an unobserved block at once). No load waits on the traversal of the steps
-// before it.
-float GainEvaluator::walk_template(std::uint32_t ray, RayTime end_t, std::uint32_t* steps) {
-  const RayTemplate& tp = templates_[ray];
-  // Most rays run to range; only those the bounds cut count their steps.
-  std::uint32_t n_end = tp.steps;
-  if (end_t < range_end_t_) {
-    const std::uint32_t n = count_steps(tp.t0, ray_setup_[ray].t_delta, end_t);
-    if (n < n_end) n_end = n;
-  }
-  const std::uint32_t n_near = n_end < tp.near_steps ? n_end : tp.near_steps;
-  const VoxelTerms* const grid = grid_ + grid_origin_index_;
-  const std::int32_t* const at = step_grid_ + tp.first;
-  const std::int32_t* const near_at = step_near_ + tp.near_first;
-  std::uint8_t* const near = near_field_ + near_origin_index_;
-  const std::uint32_t inflation = config_.inflation_steps;
-  constexpr std::uint32_t kRingMask = kMaxInflation - 1u;
-  float ring[kMaxInflation];  // near steps' dynamic terms as added (0 where another ray held it)
-  float sum = 0.0f;
-  float dyn_sum = 0.0f;
-  // An occupied voxel at step k: the free voxels up to `inflation` steps before it carry no
-  // dynamic term; near-field claims of those that added one are given back.
-  auto cancel_before = [&](std::uint32_t k) {
-    for (std::uint32_t j = k > inflation ? k - inflation : 0u; j < k; ++j) {
-      if (j < n_near) {
-        const float d = ring[j & kRingMask];
-        dyn_sum -= d;
-        if (d != 0.0f) {
-          std::uint8_t& b = near[near_at[j]];
-          b = static_cast<std::uint8_t>(b & ~2u);
-        }
-      } else {
-        dyn_sum -= grid[at[j]].dyn;
-      }
-    }
-    *steps += k + 1u;
-    return sum + dyn_sum;
-  };
-  std::uint32_t k = 0;
-  for (; k < n_near; ++k) {
-    std::uint8_t& b = near[near_at[k]];
-    const std::uint32_t held = b;
-    b = static_cast<std::uint8_t>(held | 3u);
-    const VoxelTerms e = grid[at[k]];
-    sum += e.now * kKeep[held & 1u];
-    if (e.dyn < 0.0f) return cancel_before(k);
-    const float dyn = e.dyn * kKeep[(held >> 1) & 1u];
-    ring[k & kRingMask] = dyn;
-    dyn_sum += dyn;
-  }
-  for (; k < n_end; ++k) {
-    const VoxelTerms e = grid[at[k]];
-    sum += e.now;
-    if (e.dyn < 0.0f) return cancel_before(k);
-    dyn_sum += e.dyn;
-  }
-  *steps += n_end;
-  return sum + dyn_sum;
-}
-
-float GainEvaluator::cast_ray(const VoxelSource& map, std::uint32_t ray, const float origin[3],
-                              const std::int32_t okey[3], float t_end, std::uint32_t* steps) {
-  const RayTime end_t = to_ray_time(t_end);
-  // The origin is a voxel centre, where the templates start.
-  if (grid_ready_) return walk_template(ray, end_t, steps);
-  const RayState r = ray_from(ray_setup_[ray], origin, okey);
-  BlockWalker w{this,
-                &map,
-                origin_block_,
-                config_.dynamic_on && !origin_block_checked_,
-                (okey[0] & 7) | ((okey[1] & 7) << 3) | ((okey[2] & 7) << 6),
-                {okey[0] >> 3, okey[1] >> 3, okey[2] >> 3},
-                {r.step[0], r.step[1] * 8, r.step[2] * 64},
-                {r.step[0] > 0 ? 7 : 0, r.step[1] > 0 ? 7 << 3 : 0, r.step[2] > 0 ? 7 << 6 : 0},
-                r.step};
-  return walk_ray(w, r, end_t, steps);
 }
 
 }  // namespace revisit::explore
