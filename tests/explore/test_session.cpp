@@ -373,6 +373,46 @@ TEST(Session, ARevisitFliesToTheViewOfTheLikeliestChangesFirst) {
   EXPECT_TRUE(s.returned_home);
 }
 
+TEST(Session, ARevisitLegNotFlownInTimeFallsBackToExploring) {
+  Rig rig(short_session(), true);
+  place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
+  rig.motion.stuck = true;  // the leg's first waypoint is never reached
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_TRUE(s.revisit_planned);
+  EXPECT_FALSE(s.revisit_reached);
+  // The waypoint timeout (0.5 s) ends the leg within the 2 s budget: the session replans.
+  std::size_t last_revisit = 0;
+  for (std::size_t i = 0; i < rig.states.size(); ++i) {
+    if (rig.states[i] == SessionState::kRevisiting) last_revisit = i;
+  }
+  ASSERT_LT(last_revisit + 1, rig.states.size());
+  EXPECT_EQ(rig.states[last_revisit + 1], SessionState::kExploring);
+  EXPECT_GT(s.replans, 0u);
+  EXPECT_TRUE(s.returned_home);
+}
+
+TEST(Session, TheBudgetEndsARevisitLegAndTurnsHome) {
+  SessionConfig c = short_session();
+  c.waypoint_timeout_s = 10.0f;  // longer than the 2 s budget
+  Rig rig(c, true);
+  place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
+  rig.motion.stuck = true;
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_TRUE(s.revisit_planned);
+  EXPECT_FALSE(s.revisit_reached);
+  EXPECT_EQ(s.replans, 0u);  // no exploring after the leg: the budget was spent on it
+  EXPECT_GE(s.explore_s, c.budget_s);
+  EXPECT_LT(s.explore_s, c.budget_s + 0.5f);
+  EXPECT_FALSE(rig.saw(SessionState::kFlyingToTarget));
+  EXPECT_TRUE(s.returned_home);
+}
+
 TEST(Session, WithoutRevisitTheSessionStartsWithAReplan) {
   Rig rig(short_session());
   place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
