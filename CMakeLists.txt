@@ -25,6 +25,7 @@ enable_testing()
 
 add_subdirectory(core)
 add_subdirectory(hal)
+include(RevisitInstall)
 add_subdirectory(ports/common)
 
 if(REVISIT_BUILD_FIRMWARE)

@@ -1,5 +1,6 @@
 # revisit::hal — the port boundary: interfaces only.
 add_library(revisit_hal INTERFACE)
 add_library(revisit::hal ALIAS revisit_hal)
-target_include_directories(revisit_hal INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(revisit_hal INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                                $<INSTALL_INTERFACE:include/revisit>)
 target_link_libraries(revisit_hal INTERFACE revisit::core)

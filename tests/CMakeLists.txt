@@ -22,7 +22,7 @@ revisit_add_gtest(test_common SOURCES common/test_crc32.cpp common/test_rng.cpp
                   common/test_memory_arena.cpp common/test_alloc_counter.cpp)
 
 # Layer test folders add their own executables.
-foreach(dir map persist limits plan explore hal sim io scenario)
+foreach(dir map persist limits plan explore hal sim io scenario install)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
