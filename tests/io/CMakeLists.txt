@@ -10,6 +10,7 @@ revisit_add_gtest(test_octomap_io SOURCES test_scan_graph.cpp test_map_export.cp
 
 if(TARGET revisit)
   revisit_add_gtest(test_cli_insert SOURCES test_cli_insert.cpp LIBS revisit_octomap_io)
-  target_compile_definitions(test_cli_insert PRIVATE REVISIT_CLI_PATH="$<TARGET_FILE:revisit>")
+  target_compile_definitions(test_cli_insert PRIVATE REVISIT_CLI_PATH="$<TARGET_FILE:revisit>"
+                                                   REVISIT_PROJECT_VERSION="${PROJECT_VERSION}")
   add_dependencies(test_cli_insert revisit)
 endif()

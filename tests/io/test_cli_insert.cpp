@@ -67,6 +67,12 @@ TEST_F(CliInsert, HelpListsEveryCommandAndExitsZero) {
   EXPECT_NE(o.out.find("insert"), std::string::npos);
 }
 
+TEST_F(CliInsert, VersionPrintsTheProjectVersionAndExitsZero) {
+  const Outcome o = run_cli("--version");
+  EXPECT_EQ(o.exit_code, 0);
+  EXPECT_EQ(o.out, std::string("revisit ") + REVISIT_PROJECT_VERSION + "\n");
+}
+
 TEST_F(CliInsert, CommandHelpListsEveryFlagWithItsDefault) {
   const Outcome o = run_cli("insert --help");
   EXPECT_EQ(o.exit_code, 0);

@@ -9,6 +9,7 @@ target_compile_options(revisit_cli_support PUBLIC -fno-sanitize=vptr)
 
 file(GLOB REVISIT_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/command_*.cpp)
 add_executable(revisit main.cpp ${REVISIT_CLI_COMMANDS})
+target_compile_definitions(revisit PRIVATE REVISIT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(revisit PRIVATE revisit_cli_support revisit::core revisit_tool_flags)
 target_link_libraries(revisit PRIVATE revisit_sim)
 if(TARGET revisit_octomap_io)

@@ -334,7 +334,7 @@ int run(CommandContext& context) {
 const Command& command_experiments() {
   static const Command command{"experiments",
                                "the thesis's exploration experiments (4.2): 3 environments x 4 "
-                               "setups and Revisit's gated gain, one report",
+                               "setups, Revisit's gated gain and revisit-first, one report",
                                declare, run};
   return command;
 }

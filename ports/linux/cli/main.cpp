@@ -32,7 +32,8 @@ std::vector<const Command*> command_table() {
 void print_overview(std::FILE* out, const std::vector<const Command*>& table) {
   std::fprintf(out, "usage: revisit COMMAND [flags]\n\ncommands:\n");
   for (const Command* c : table) std::fprintf(out, "  %-22s %s\n", c->name, c->summary);
-  std::fprintf(out, "\n`revisit COMMAND --help` lists the command's flags with their defaults.\n");
+  std::fprintf(out, "\n`revisit COMMAND --help` lists the command's flags with their defaults;\n");
+  std::fprintf(out, "`revisit --version` prints the version.\n");
   std::fprintf(out, "Exit status: 0 ok, 1 the command failed, 2 bad command line.\n");
 }
 
@@ -48,6 +49,10 @@ int main(int argc, char** argv) {
   const std::string name = argv[1];
   if (name == "--help" || name == "-h" || name == "help") {
     print_overview(stdout, table);
+    return kExitOk;
+  }
+  if (name == "--version") {
+    std::printf("revisit %s\n", REVISIT_VERSION);
     return kExitOk;
   }
   const Command* command = nullptr;
