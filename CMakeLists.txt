@@ -17,6 +17,9 @@ option(REVISIT_SCENARIO_EQUALITY_TEST "Host: cross-build the scenario and compar
 set(REVISIT_LIBCCD_SOURCE_DIR "/opt/revisit-deps/libccd" CACHE PATH "Unpacked libccd Debian source")
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+# Where `cmake --install` puts the core's headers (cmake/RevisitInstall.cmake).
+set(REVISIT_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/revisit)
 include(RevisitCompileOptions)
 include(RevisitDependencies)
 

@@ -22,8 +22,9 @@ function(revisit_add_source_libccd target)
   file(WRITE ${_ccd_gen}/ccd/ccd_export.h "#ifndef CCD_EXPORT_H\n#define CCD_EXPORT_H\n#define CCD_EXPORT\n#endif\n")
   add_library(${target} STATIC
     ${_ccd}/ccd.c ${_ccd}/mpr.c ${_ccd}/polytope.c ${_ccd}/support.c ${_ccd}/vec3.c)
-  target_include_directories(${target} SYSTEM BEFORE PUBLIC $<BUILD_INTERFACE:${_ccd_gen}>
-                             $<BUILD_INTERFACE:${_ccd}> $<INSTALL_INTERFACE:include/revisit/ccd-single>)
+  target_include_directories(${target} SYSTEM BEFORE PUBLIC
+    $<BUILD_INTERFACE:${_ccd_gen}> $<BUILD_INTERFACE:${_ccd}>
+    $<INSTALL_INTERFACE:${REVISIT_INSTALL_INCLUDEDIR}/ccd-single>)
   target_compile_options(${target} PRIVATE -w -O2)
   target_compile_definitions(${target} PUBLIC CCD_STATIC_DEFINE)
   target_link_libraries(${target} PUBLIC m)
@@ -33,11 +34,11 @@ if(REVISIT_LIBCCD_FROM_SOURCE)
   revisit_add_source_libccd(revisit_ccd)
   # Installed beside the core (cmake/RevisitInstall.cmake): the public headers, then this build's
   # single-precision config over upstream's.
-  install(DIRECTORY ${REVISIT_LIBCCD_SOURCE_DIR}/src/ccd DESTINATION include/revisit/ccd-single
-          FILES_MATCHING PATTERN "*.h")
+  install(DIRECTORY ${REVISIT_LIBCCD_SOURCE_DIR}/src/ccd
+          DESTINATION ${REVISIT_INSTALL_INCLUDEDIR}/ccd-single FILES_MATCHING PATTERN "*.h")
   install(FILES ${CMAKE_BINARY_DIR}/libccd-single/include/ccd/config.h
                 ${CMAKE_BINARY_DIR}/libccd-single/include/ccd/ccd_export.h
-          DESTINATION include/revisit/ccd-single/ccd)
+          DESTINATION ${REVISIT_INSTALL_INCLUDEDIR}/ccd-single/ccd)
 else()
   find_path(REVISIT_CCD_INCLUDE_DIR ccd/ccd.h REQUIRED)
   find_library(REVISIT_CCD_LIBRARY ccd REQUIRED)

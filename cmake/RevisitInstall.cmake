@@ -2,10 +2,8 @@
 # `find_package(Revisit CONFIG)`: revisit::core (the static library and its headers),
 # revisit::hal (headers) and what they link (Eigen's headers, libccd), plus the `revisit` tool
 # in host builds. The headers keep their paths: `#include "core/map/dynamic_map.hpp"`.
-include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(REVISIT_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/revisit)
 set(REVISIT_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/Revisit)
 
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/core ${PROJECT_SOURCE_DIR}/hal
