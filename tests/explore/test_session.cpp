@@ -373,16 +373,21 @@ TEST(Session, ARevisitFliesToTheViewOfTheLikeliestChangesFirst) {
   EXPECT_TRUE(s.returned_home);
 }
 
-TEST(Session, ARevisitLegNotFlownInTimeFallsBackToExploring) {
-  Rig rig(short_session(), true);
+// A revisit session whose motion never moves: the leg to the view is planned, never flown.
+void run_stuck_revisit(Rig& rig) {
   place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
-  rig.motion.stuck = true;  // the leg's first waypoint is never reached
+  rig.motion.stuck = true;
   ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
   rig.run();
   EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(rig.controller.stats().revisit_planned);
+  EXPECT_FALSE(rig.controller.stats().revisit_reached);
+}
+
+TEST(Session, ARevisitLegNotFlownInTimeFallsBackToExploring) {
+  Rig rig(short_session(), true);
+  run_stuck_revisit(rig);
   const SessionStats& s = rig.controller.stats();
-  EXPECT_TRUE(s.revisit_planned);
-  EXPECT_FALSE(s.revisit_reached);
   // The waypoint timeout (0.5 s) ends the leg within the 2 s budget: the session replans.
   std::size_t last_revisit = 0;
   for (std::size_t i = 0; i < rig.states.size(); ++i) {
@@ -398,14 +403,8 @@ TEST(Session, TheBudgetEndsARevisitLegAndTurnsHome) {
   SessionConfig c = short_session();
   c.waypoint_timeout_s = 10.0f;  // longer than the 2 s budget
   Rig rig(c, true);
-  place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
-  rig.motion.stuck = true;
-  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
-  rig.run();
-  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  run_stuck_revisit(rig);
   const SessionStats& s = rig.controller.stats();
-  EXPECT_TRUE(s.revisit_planned);
-  EXPECT_FALSE(s.revisit_reached);
   EXPECT_EQ(s.replans, 0u);  // no exploring after the leg: the budget was spent on it
   EXPECT_GE(s.explore_s, c.budget_s);
   EXPECT_LT(s.explore_s, c.budget_s + 0.5f);
