@@ -67,5 +67,49 @@ TEST(Mission, SameSeedSameMission) {
   EXPECT_EQ(a.records[0].known_voxels, b.records[0].known_voxels);
 }
 
+// What run_mission says when the parameters do not fit the world; nothing is flown.
+std::string world_mismatch(MissionConfig c) {
+  sim::WorldParseResult w = sim::load_world(c.world);
+  EXPECT_TRUE(w.ok);
+  MissionResult r;
+  std::string error;
+  EXPECT_FALSE(run_mission(c, w.world, &r, nullptr, &error));
+  EXPECT_TRUE(r.records.empty());
+  return error;
+}
+
+TEST(Mission, AHeatMapSliceOutsideTheWorldIsRejected) {
+  MissionConfig c = light("four-rooms", 1);
+  c.slice_z_m = 5.0;
+  EXPECT_EQ(world_mismatch(c),
+            "metrics.slice_z_m = 5 is outside the box of world four-rooms (x -9.35..9.45, "
+            "y -9.35..9.45, z -0.15..2.75)");
+}
+
+TEST(Mission, AMarginThatLeavesNoPlanningSpaceIsRejected) {
+  MissionConfig c = light("four-rooms", 1);
+  c.plan_margin_m = 9.5f;
+  EXPECT_EQ(world_mismatch(c).rfind("planner.margin_m = 9.5 leaves no planning space", 0), 0u);
+}
+
+TEST(Mission, PlanningHeightsOutsideTheWorldAreRejected) {
+  MissionConfig c = light("four-rooms", 1);
+  c.plan_z_max_m = 3.0f;
+  EXPECT_EQ(world_mismatch(c).rfind("planner.z_min_m..planner.z_max_m (0.9..3) is not inside", 0),
+            0u);
+}
+
+TEST(Mission, AHomeOutsideThePlanningHeightsIsRejected) {
+  MissionConfig c = light("four-rooms", 1);
+  c.plan_z_min_m = 1.2f;  // home is at z = 1
+  EXPECT_EQ(world_mismatch(c).rfind("home (0, 0, 1) of world four-rooms is outside", 0), 0u);
+}
+
+TEST(Mission, AnOutOfRangeParameterSetInCodeIsRejected) {
+  MissionConfig c = light("four-rooms", 1);
+  c.sim_step_s = 0.0;  // would never advance the simulated clock
+  EXPECT_EQ(world_mismatch(c), "sim.step_s = 0 is outside [0.001, 1]");
+}
+
 }  // namespace
 }  // namespace revisit::explore_port

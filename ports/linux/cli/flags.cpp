@@ -46,6 +46,12 @@ std::string format_double(double value) {
   return std::string(buffer, result.ptr);
 }
 
+std::string format_float(float value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
+
 FlagSet::FlagSet(std::string command, std::string summary)
     : command_(std::move(command)), summary_(std::move(summary)) {}
 

@@ -99,5 +99,7 @@ bool parse_int(const std::string& text, std::int64_t* out);
 bool parse_finite_double(const std::string& text, double* out);
 // Shortest text that reads back as the same double ("0.1", "1e-05", "6").
 std::string format_double(double value);
+// The same for a float ("0.1", not the double 0.100000001490116).
+std::string format_float(float value);
 
 }  // namespace revisit::cli

@@ -11,6 +11,7 @@
 #include "core/explore/explorer.hpp"
 #include "core/explore/session_controller.hpp"
 #include "core/plan/map_edge_checker.hpp"
+#include "ports/linux/cli/flags.hpp"
 #include "ports/linux/sim/depth_camera.hpp"
 #include "ports/linux/sim/kinematic_drone.hpp"
 #include "ports/linux/sim/sim_clock.hpp"
@@ -32,6 +33,40 @@ class ThreadCpuClock final : public hal::Clock {
 
 std::size_t align_up(std::size_t n) { return (n + 63) & ~std::size_t{63}; }
 
+// The rules between the parameters and the world (its box and home), each naming what breaks.
+bool fits_world(const MissionConfig& cfg, const sim::World& world, const Eigen::Vector3d& lo,
+                const Eigen::Vector3d& hi, std::string* error) {
+  const plan::Aabb& b = cfg.explorer.planner.bounds;
+  const std::string box = " of world " + world.name + " (x " + cli::format_double(lo.x()) + ".." +
+                          cli::format_double(hi.x()) + ", y " + cli::format_double(lo.y()) + ".." +
+                          cli::format_double(hi.y()) + ", z " + cli::format_double(lo.z()) + ".." +
+                          cli::format_double(hi.z()) + ")";
+  if (!(b.min.x < b.max.x && b.min.y < b.max.y)) {
+    *error = "planner.margin_m = " + cli::format_float(cfg.plan_margin_m) +
+             " leaves no planning space inside the box" + box;
+    return false;
+  }
+  if (!(cfg.plan_z_min_m >= lo.z() && cfg.plan_z_max_m <= hi.z())) {
+    *error = "planner.z_min_m..planner.z_max_m (" + cli::format_float(cfg.plan_z_min_m) + ".." +
+             cli::format_float(cfg.plan_z_max_m) + ") is not inside the box" + box;
+    return false;
+  }
+  const plan::Vec3f home{float(world.home.x()), float(world.home.y()), float(world.home.z())};
+  if (!(home.x >= b.min.x && home.x <= b.max.x && home.y >= b.min.y && home.y <= b.max.y &&
+        home.z >= b.min.z && home.z <= b.max.z)) {
+    *error = "home (" + cli::format_float(home.x) + ", " + cli::format_float(home.y) + ", " +
+             cli::format_float(home.z) + ") of world " + world.name +
+             " is outside the planning bounds (planner.margin_m, planner.z_min_m, planner.z_max_m)";
+    return false;
+  }
+  if (!(cfg.slice_z_m >= lo.z() && cfg.slice_z_m <= hi.z())) {
+    *error =
+        "metrics.slice_z_m = " + cli::format_double(cfg.slice_z_m) + " is outside the box" + box;
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
@@ -50,6 +85,9 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
                  {float(hi.x()) - m, float(hi.y()) - m, cfg.plan_z_max_m}};
   cfg.explorer.gain.bounds = plan::Aabb{{float(lo.x()), float(lo.y()), float(lo.z())},
                                         {float(hi.x()), float(hi.y()), float(hi.z())}};
+  if (!validate_mission_config(cfg, error) || !fits_world(cfg, world, lo, hi, error)) {
+    return false;
+  }
   cfg.session.home =
       hal::Pose{{float(world.home.x()), float(world.home.y()), float(world.home.z())}, 0.0f};
   cfg.camera.voxel_size_m = cfg.map.resolution_m;

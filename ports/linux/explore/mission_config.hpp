@@ -57,17 +57,35 @@ void use_gated_dynamic_gain(explore::GainConfig* gain);
 // last seen (explore::RevisitViewFinder), when one expects at least one.
 void use_revisit_first(explore::ExplorerConfig* explorer);
 
+// The values a parameter accepts: min <= v <= max, or min < v <= max when min_exclusive.
+struct ParamRange {
+  double min = 0.0;
+  double max = 0.0;
+  bool min_exclusive = false;
+  bool contains(double v) const { return (min_exclusive ? v > min : v >= min) && v <= max; }
+  std::string text() const;  // "(0, 100]"
+};
+
 // One named, documented parameter of MissionConfig (for config files and the report).
 struct ConfigParam {
   std::string name;
   std::string doc;
   enum class Type { kFloat, kDouble, kUint, kBool } type;
   void* field;
+  ParamRange range;  // unused for kBool
 };
 std::vector<ConfigParam> config_params(MissionConfig& c);
 
-// Reads `name = value` lines ('#' comments) into c. false with "file:line: message" on error.
+// Reads `name = value` lines ('#' comments) into c: every value in its parameter's range, each
+// parameter at most once, then validate_mission_config. false with "SOURCE:LINE: message" (or
+// "SOURCE: message" for a rule between parameters) on error, and c is left as it was.
+bool parse_config_text(const std::string& text, const std::string& source, MissionConfig& c,
+                       std::string* error);
+// The same for a file (source = its path).
 bool load_config_file(const std::string& path, MissionConfig& c, std::string* error);
+// Every parameter in its range and the rules between them (capacity >= nodes per replan,
+// z_min < z_max, min_view <= max_view, ...); false with a message naming the parameters.
+bool validate_mission_config(const MissionConfig& c, std::string* error);
 // The effective parameters as `name = value` lines.
 std::string describe_config(MissionConfig& c);
 
