@@ -1,7 +1,7 @@
 // fuzz_mission_config: arbitrary bytes as a mission parameter file. Either an error that names
 // the source ("fuzz.cfg:LINE: ..." with a line that exists, or "fuzz.cfg: ..." for a rule
-// between parameters), in printable text, with the config left exactly as it was; or a config
-// that keeps every range and rule and whose description parses back to the same config.
+// between parameters), without control characters, with the config left exactly as it was; or a
+// config that keeps every range and rule and whose description parses back to the same config.
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -32,7 +32,8 @@ std::size_t line_count(const std::string& text) {
 
 void check_error(const std::string& text, const std::string& error) {
   for (char ch : error) {
-    if (!(ch >= 0x20 && ch < 0x7f)) fail("unprintable error", error);
+    const unsigned char u = static_cast<unsigned char>(ch);
+    if (u < 0x20 || u == 0x7f) fail("control character in error", error);
   }
   const std::string prefix = "fuzz.cfg:";
   if (error.rfind(prefix, 0) != 0) fail("error without its source", error);

@@ -184,7 +184,7 @@ TEST(MissionConfig, AFailedParseLeavesTheConfigAsItWas) {
   EXPECT_EQ(described(c), before);  // broke the capacity rule after the line was read
 }
 
-TEST(MissionConfig, QuotedInputIsPrintableAndShort) {
+TEST(MissionConfig, QuotedInputHasNoControlCharactersAndIsShort) {
   const std::string error =
       parse_error(std::string("bad\x01\x1b[31m") + std::string(100, 'x') + " = 1");
   for (char ch : error) {

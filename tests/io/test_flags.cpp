@@ -159,6 +159,28 @@ TEST(FlagSet, ErrorsAreOneLine) {
   EXPECT_EQ(p.error.find('\n'), std::string::npos);
 }
 
+TEST(FlagSet, QuotedUserTextHasNoControlCharactersAndIsShort) {
+  FlagSet flags = make_flags();
+  const Parsed p = parse(flags, {"--graph", "g", "--preset", "\x1b[2J" + std::string(200, 'a')});
+  ASSERT_FALSE(p.ok);
+  for (char ch : p.error) {
+    const unsigned char u = static_cast<unsigned char>(ch);
+    EXPECT_FALSE(u < 0x20 || u == 0x7f) << int(u);
+  }
+  EXPECT_NE(p.error.find("'?[2Jaaa"), std::string::npos) << p.error;
+  EXPECT_LT(p.error.size(), 160u);
+  FlagSet again = make_flags();
+  const Parsed unknown = parse(again, {"--gr\naph", "g"});
+  EXPECT_EQ(unknown.error, "revisit demo: unknown flag --gr?aph (see --help)");
+}
+
+TEST(FlagSet, Utf8InValuesIsKept) {
+  FlagSet flags = make_flags();
+  const Parsed p = parse(flags, {"--graph", "g", "--res", "\xc3\xa9"});  // "é"
+  ASSERT_FALSE(p.ok);
+  EXPECT_NE(p.error.find("'\xc3\xa9'"), std::string::npos) << p.error;
+}
+
 TEST(FlagSet, HelpIsReportedEvenWithOtherFlagsMissing) {
   FlagSet flags = make_flags();
   const Parsed p = parse(flags, {"--help"});
@@ -201,6 +223,15 @@ TEST(ParseNumbers, FormatDoubleRoundTrips) {
   }
   EXPECT_EQ(format_double(0.1), "0.1");
   EXPECT_EQ(format_double(6.0), "6");
+}
+
+TEST(ParseNumbers, FormatFloatIsTheShortestTextOfTheFloat) {
+  EXPECT_EQ(format_float(0.1f), "0.1");
+  EXPECT_EQ(format_float(1.6f), "1.6");
+  EXPECT_EQ(format_float(450.0f), "450");
+  double back = 0.0;
+  ASSERT_TRUE(parse_finite_double(format_float(0.1192f), &back));
+  EXPECT_EQ(static_cast<float>(back), 0.1192f);
 }
 
 TEST(ParseNumbers, IntAcceptsSignsAndRejectsFractions) {

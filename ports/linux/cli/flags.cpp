@@ -161,7 +161,19 @@ const FlagSet::Flag& FlagSet::find_checked(const std::string& name, bool (*kind_
   std::abort();
 }
 
-static std::string quoted(const std::string& text) { return "'" + text + "'"; }
+// User text in a message: no control characters (no terminal escapes; UTF-8 stays), not too long.
+static std::string printable(const std::string& text) {
+  constexpr std::size_t kMax = 60;
+  std::string out;
+  for (std::size_t i = 0; i < text.size() && i < kMax; ++i) {
+    const unsigned char ch = static_cast<unsigned char>(text[i]);
+    out += (ch < 0x20 || ch == 0x7f) ? '?' : static_cast<char>(ch);
+  }
+  if (text.size() > kMax) out += "...";
+  return out;
+}
+
+static std::string quoted(const std::string& text) { return "'" + printable(text) + "'"; }
 
 bool FlagSet::assign(Flag& flag, const std::string& value, std::string* error) {
   const std::string where = "revisit " + command_ + ": --" + flag.name + ": ";
@@ -249,7 +261,7 @@ bool FlagSet::parse(const std::vector<std::string>& args, std::string* error,
     const std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
     Flag* flag = find(name);
     if (flag == nullptr) {
-      *error = "revisit " + command_ + ": unknown flag --" + name + " (see --help)";
+      *error = "revisit " + command_ + ": unknown flag --" + printable(name) + " (see --help)";
       return false;
     }
     std::string value;

@@ -256,12 +256,12 @@ constexpr float kRadToDeg = 180.0f / 3.14159265358979f;
 constexpr std::size_t kMaxQuoted = 40;
 constexpr double kMaxStepsPerSession = 1.0e7;  // a mission's run time stays bounded
 
-// Input text quoted in a message: printable ASCII only, and not too long.
+// Input text quoted in a message: no control characters (UTF-8 stays), and not too long.
 std::string quoted(const std::string& s) {
   std::string q = "'";
   for (std::size_t i = 0; i < s.size() && i < kMaxQuoted; ++i) {
     const unsigned char ch = static_cast<unsigned char>(s[i]);
-    q += (ch >= 0x20 && ch < 0x7f) ? static_cast<char>(ch) : '?';
+    q += (ch < 0x20 || ch == 0x7f) ? '?' : static_cast<char>(ch);
   }
   if (s.size() > kMaxQuoted) q += "...";
   return q + "'";
