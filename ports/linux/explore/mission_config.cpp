@@ -9,6 +9,7 @@
 namespace revisit::explore_port {
 namespace {
 constexpr float kDeg = 3.14159265358979f / 180.0f;
+constexpr float kRadToDeg = 180.0f / 3.14159265358979f;
 
 constexpr ParamRange within(double lo, double hi) { return {lo, hi, false}; }  // lo <= v <= hi
 constexpr ParamRange above(double lo, double hi) { return {lo, hi, true}; }    // lo < v <= hi
@@ -252,7 +253,6 @@ std::vector<ConfigParam> config_params(MissionConfig& c) {
 
 namespace {
 
-constexpr float kRadToDeg = 180.0f / 3.14159265358979f;
 constexpr std::size_t kMaxQuoted = 40;
 constexpr double kMaxStepsPerSession = 1.0e7;  // a mission's run time stays bounded
 
