@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "core/map/dynamic_map.hpp"
+#include "core/map/voxel_ray.hpp"
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
@@ -78,6 +79,108 @@ inline void start_run(std::uint32_t left, std::uint32_t to_boundary, std::uint32
     rest = 0;
     crosses = false;
   }
+}
+
+// A ray's walk in the miss masks of 8x8x8 blocks, shared by the hashed path and the dense grid's
+// scalar loop (the same stepping, so the same voxels). The voxel is bit m of word w (word = local
+// z, bit = local x + 8 y): a step is a rotate or a word move, and marks gather in acc until w
+// moves. Per axis, c counts the steps to its next event, r the steps after it, and x says whether
+// that event is a block crossing (else the axis's last step).
+struct BlockWalk {
+  double tx, ty, tz;
+  double dtx, dty, dtz;
+  std::uint32_t cx, rx, cy, ry, cz, rz;
+  bool xx, xy, xz;
+  int active;           // axes with steps left
+  std::uint64_t* base;  // the current block's miss mask
+  std::uint64_t* w;
+  std::uint64_t m;
+  std::uint64_t acc;
+};
+
+// VoxelRay's choice, step by step (x where tx < ty and tx < tz, else y where ty < tz, else z),
+// until every axis is done. At a block crossing the walk flushes acc and calls
+// `cross(dir, steps_left)` (dir = 2 * axis + (step > 0)), which returns the neighbour's miss mask;
+// w keeps its word index there (for z, the entry word). The walk runs on local copies, so that
+// the state stays in registers; k holds the final voxel (w, m) and acc on return.
+template <bool PX, bool PY, bool PZ, class Cross>
+inline void walk_blocks(BlockWalk& k, Cross&& cross) {
+  constexpr unsigned rot_x = PX ? 1u : 63u;
+  constexpr unsigned rot_y = PY ? 8u : 56u;
+  constexpr std::ptrdiff_t sz = PZ ? 1 : -1;
+  double tx = k.tx, ty = k.ty, tz = k.tz;
+  const double dtx = k.dtx, dty = k.dty, dtz = k.dtz;
+  std::uint32_t cx = k.cx, rx = k.rx, cy = k.cy, ry = k.ry, cz = k.cz, rz = k.rz;
+  bool xx = k.xx, xy = k.xy, xz = k.xz;
+  int active = k.active;
+  std::uint64_t* base = k.base;
+  std::uint64_t* w = k.w;
+  std::uint64_t m = k.m;
+  std::uint64_t acc = k.acc;
+  auto enter = [&](int dir) {
+    *w |= acc;
+    acc = 0;
+    const std::ptrdiff_t wi = w - base;
+    base = cross(dir, cx + rx + cy + ry + cz + rz);
+    w = base + wi;
+  };
+  if (active > 0) {
+    for (;;) {
+      acc |= m;
+      if (tx < ty && tx < tz) {
+        tx += dtx;
+        m = rotl(m, rot_x);
+        opaque(m);
+        if (--cx == 0) {
+          if (xx) {
+            // The rotate wrapped into the neighbouring row: x 7 -> 0 (or 0 -> 7) keeps the row.
+            m = rotl(m, PX ? 56u : 8u);
+            start_run(rx, 8, cx, rx, xx);
+            enter(PX ? 1 : 0);
+          }
+          if (cx == 0) {
+            tx = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      } else if (ty < tz) {
+        ty += dty;
+        m = rotl(m, rot_y);
+        opaque(m);
+        if (--cy == 0) {
+          if (xy) {
+            // The rotate already wrapped y 7 -> 0 (or 0 -> 7) within the word.
+            start_run(ry, 8, cy, ry, xy);
+            enter(PY ? 3 : 2);
+          }
+          if (cy == 0) {
+            ty = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      } else {
+        tz += dtz;
+        *w |= acc;
+        acc = 0;
+        w += sz;
+        if (--cz == 0) {
+          if (xz) {
+            start_run(rz, 8, cz, rz, xz);
+            w = base + (PZ ? 0 : 7);
+            enter(PZ ? 5 : 4);
+          }
+          if (cz == 0) {
+            tz = VoxelRay::kNever;
+            if (--active == 0) break;
+          }
+        }
+      }
+    }
+  }
+  k.base = base;
+  k.w = w;
+  k.m = m;
+  k.acc = acc;
 }
 
 }  // namespace detail

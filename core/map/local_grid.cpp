@@ -98,25 +98,19 @@ inline void local_axis(double a, double b, std::int32_t ka, std::int32_t kb, dou
 template <bool PX, bool PY, bool PZ>
 void DynamicMap::trace_local_signed(const double a[3], const double b[3], const std::int32_t ka[3],
                                     const std::int32_t kb[3], bool hit_end) {
-  constexpr std::int32_t sz = PZ ? 1 : -1;
   std::uint32_t left_x, left_y, left_z;
-  double tx, ty, tz, dtx, dty, dtz;
-  local_axis<PX>(a[0], b[0], ka[0], kb[0], local_up_[0], local_down_[0], left_x, tx, dtx);
-  local_axis<PY>(a[1], b[1], ka[1], kb[1], local_up_[1], local_down_[1], left_y, ty, dty);
-  local_axis<PZ>(a[2], b[2], ka[2], kb[2], local_up_[2], local_down_[2], left_z, tz, dtz);
-  std::uint32_t cx, rx, cy, ry, cz, rz;
-  bool xx, xy, xz;
-  start_run(left_x, PX ? local_to_pos_[0] : local_to_neg_[0], cx, rx, xx);
-  start_run(left_y, PY ? local_to_pos_[1] : local_to_neg_[1], cy, ry, xy);
-  start_run(left_z, PZ ? local_to_pos_[2] : local_to_neg_[2], cz, rz, xz);
-  constexpr unsigned rot_x = PX ? 1u : 63u;
-  constexpr unsigned rot_y = PY ? 8u : 56u;
-  int active = (left_x != 0) + (left_y != 0) + (left_z != 0);
+  BlockWalk k;
+  local_axis<PX>(a[0], b[0], ka[0], kb[0], local_up_[0], local_down_[0], left_x, k.tx, k.dtx);
+  local_axis<PY>(a[1], b[1], ka[1], kb[1], local_up_[1], local_down_[1], left_y, k.ty, k.dty);
+  local_axis<PZ>(a[2], b[2], ka[2], kb[2], local_up_[2], local_down_[2], left_z, k.tz, k.dtz);
+  start_run(left_x, PX ? local_to_pos_[0] : local_to_neg_[0], k.cx, k.rx, k.xx);
+  start_run(left_y, PY ? local_to_pos_[1] : local_to_neg_[1], k.cy, k.ry, k.xy);
+  start_run(left_z, PZ ? local_to_pos_[2] : local_to_neg_[2], k.cz, k.rz, k.xz);
+  k.active = (left_x != 0) + (left_y != 0) + (left_z != 0);
 
   const std::int32_t dim = static_cast<std::int32_t>(local_dim_);
-  const std::int32_t step_x = PX ? 1 : -1;
-  const std::int32_t step_y = PY ? dim : -dim;
-  const std::int32_t step_z = PZ ? dim * dim : -(dim * dim);
+  // Grid index change of a block crossing, by face (2 * axis + (step > 0)).
+  const std::int32_t face_step[6] = {-1, 1, -dim, dim, -(dim * dim), dim * dim};
   std::uint64_t* const masks = local_masks_;
   std::uint8_t* const dirty = local_dirty_;
   std::uint32_t* const list = local_list_;
@@ -126,77 +120,21 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
     dirty[gi] = 1;
     list[used++] = gi;
   }
-  std::uint64_t* base = masks + std::size_t{gi} * 8;
-  std::uint64_t* w = base + local_lz_;
-  std::uint64_t m = local_m0_;
-  std::uint64_t acc = 0;
+  k.base = masks + std::size_t{gi} * 8;
+  k.w = k.base + local_lz_;
+  k.m = local_m0_;
+  k.acc = 0;
 
-  auto switch_block = [&](std::int32_t step) {
-    *w |= acc;
-    acc = 0;
-    const std::ptrdiff_t wi = w - base;
-    gi = static_cast<std::uint32_t>(static_cast<std::int32_t>(gi) + step);
-    base = masks + std::size_t{gi} * 8;
-    w = base + wi;
+  walk_blocks<PX, PY, PZ>(k, [&](int dir, std::uint32_t /*left*/) {
+    gi = static_cast<std::uint32_t>(static_cast<std::int32_t>(gi) + face_step[dir]);
     if (dirty[gi] == 0) {
       dirty[gi] = 1;
       list[used++] = gi;
     }
-  };
-
-  if (active > 0) {
-    for (;;) {
-      acc |= m;
-      if (tx < ty && tx < tz) {
-        tx += dtx;
-        m = rotl(m, rot_x);
-        opaque(m);
-        if (--cx == 0) {
-          if (xx) {
-            m = rotl(m, PX ? 56u : 8u);
-            start_run(rx, 8, cx, rx, xx);
-            switch_block(step_x);
-          }
-          if (cx == 0) {
-            tx = VoxelRay::kNever;
-            if (--active == 0) break;
-          }
-        }
-      } else if (ty < tz) {
-        ty += dty;
-        m = rotl(m, rot_y);
-        opaque(m);
-        if (--cy == 0) {
-          if (xy) {
-            start_run(ry, 8, cy, ry, xy);
-            switch_block(step_y);
-          }
-          if (cy == 0) {
-            ty = VoxelRay::kNever;
-            if (--active == 0) break;
-          }
-        }
-      } else {
-        tz += dtz;
-        *w |= acc;
-        acc = 0;
-        w += sz;
-        if (--cz == 0) {
-          if (xz) {
-            start_run(rz, 8, cz, rz, xz);
-            w = base + (sz > 0 ? 0 : 7);
-            switch_block(step_z);
-          }
-          if (cz == 0) {
-            tz = VoxelRay::kNever;
-            if (--active == 0) break;
-          }
-        }
-      }
-    }
-  }
-  *w |= acc;
-  if (hit_end) w[local_hit_words_] |= m;
+    return masks + std::size_t{gi} * 8;
+  });
+  *k.w |= k.acc;
+  if (hit_end) k.w[local_hit_words_] |= k.m;
   local_used_ = used;
 }
 
