@@ -233,7 +233,7 @@ Status Explorer::find_revisit_view(const plan::Vec3f& position, Rng& rng, Revisi
 
 Status Explorer::revisit_park_yaw(const plan::Vec3f& home, float* yaw_rad) {
   if (yaw_rad == nullptr) return Status::kInvalidArgument;
-  if (!config_.revisit.enabled) return Status::kNotFound;
+  if (!config_.revisit.enabled || !config_.revisit.park_facing_changes) return Status::kNotFound;
   return revisit_.park_yaw(*map_, home, yaw_rad, nullptr);
 }
 

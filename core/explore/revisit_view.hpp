@@ -34,7 +34,8 @@ struct RevisitConfig {
   // more often while its estimates run above 1/2, which leaves time for the rest (tuned on the
   // built-in worlds: see core/explore/README.md).
   float min_mean_change_p = 0.52f;
-  std::uint32_t yaw_bins = 36;  // headings a view is scored in (the window: the gain's hfov)
+  std::uint32_t yaw_bins = 36;      // headings a view is scored in (the window: the gain's hfov)
+  bool park_facing_changes = true;  // end each session at home facing the likeliest changes
 };
 
 // The chosen view.

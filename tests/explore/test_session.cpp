@@ -18,12 +18,14 @@ ExplorerConfig explorer_config() { return test::small_explorer_config(40, 400, 3
 // Everything a session needs, with a blind sensor and a teleporting (or stuck) motion. The
 // explorer's gain looks at a hand-built map (all unknown: always something to see).
 struct Rig {
-  explicit Rig(SessionConfig sc = {}, bool revisit = false) : motion(sc.home), sensor(&motion) {
+  explicit Rig(SessionConfig sc = {}, bool revisit = false, bool park = true)
+      : motion(sc.home), sensor(&motion) {
     map::MapConfig mc;
     mc.block_capacity = 64;
     ec = explorer_config();
     if (revisit) {
       ec.revisit.enabled = true;
+      ec.revisit.park_facing_changes = park;
       ec.revisit.candidates = 48;
       ec.revisit.lambda = 0.0f;
       ec.revisit.min_expected_changes = 5.0f;
@@ -436,6 +438,20 @@ TEST(Session, TheSessionEndsAtHomeFacingTheLikeliestChanges) {
   float d = std::fabs(p.yaw_rad - bearing);
   if (d > 3.14159265f) d = 2.0f * 3.14159265f - d;
   EXPECT_LE(d, 10.0f * 3.14159265f / 180.0f);
+}
+
+TEST(Session, WithParkingOffTheSessionEndsAtHomesYaw) {
+  SessionConfig c = short_session();
+  c.home.yaw_rad = -2.0f;  // far from the object's bearing (+0.79 rad)
+  Rig rig(c, true, false);
+  place_changing_object(rig.gain_map, {1.2f, 1.2f, 1.2f});
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  ASSERT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_FALSE(rig.controller.stats().parked_facing_changes);
+  hal::Pose p;
+  rig.motion.pose(&p, nullptr);
+  EXPECT_NEAR(p.yaw_rad, c.home.yaw_rad, 0.05f);
 }
 
 }  // namespace

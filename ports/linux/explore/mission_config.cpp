@@ -175,6 +175,9 @@ std::vector<ConfigParam> config_params(MissionConfig& c) {
        "each session first flies to the view of the likeliest changes, and parks at home facing "
        "them (not in the thesis)",
        T::kBool, &e.revisit.enabled, kAnyBool},
+      {"revisit.park_facing_changes",
+       "end each session at home facing the view of the likeliest changes (else home's yaw)",
+       T::kBool, &e.revisit.park_facing_changes, kAnyBool},
       {"revisit.min_changes", "only voxels seen to change this often (n_fo + n_of) count", T::kUint,
        &e.revisit.min_changes, within(0, 1000)},
       {"revisit.min_transition_p", "and whose p_fo (free) or p_of (occupied) is at least this",
