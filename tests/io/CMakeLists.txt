@@ -13,4 +13,7 @@ if(TARGET revisit)
   target_compile_definitions(test_cli_insert PRIVATE REVISIT_CLI_PATH="$<TARGET_FILE:revisit>"
                                                    REVISIT_PROJECT_VERSION="${PROJECT_VERSION}")
   add_dependencies(test_cli_insert revisit)
+  revisit_add_gtest(test_cli_explore SOURCES test_cli_explore.cpp)
+  target_compile_definitions(test_cli_explore PRIVATE REVISIT_CLI_PATH="$<TARGET_FILE:revisit>")
+  add_dependencies(test_cli_explore revisit)
 endif()

@@ -2,46 +2,25 @@
 // created folders, the "wrote" summary), running the real executable.
 #include <gtest/gtest.h>
 #include <octomap/OcTree.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
 
+#include "cli_runner.hpp"
 #include "graph_fixture.hpp"
 #include "ports/linux/io/map_file_io.hpp"
 #include "ports/linux/io/voxel_sets.hpp"
 
-#ifndef REVISIT_CLI_PATH
-#error "REVISIT_CLI_PATH must name the revisit executable"
-#endif
-
 namespace revisit::io {
 namespace {
 
-struct Outcome {
-  int exit_code = -1;
-  std::string out;  // stdout and stderr together
-};
-
-Outcome run_cli(const std::string& args) {
-  const std::string command = std::string("'") + REVISIT_CLI_PATH + "' " + args + " 2>&1";
-  Outcome o;
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) return o;
-  std::array<char, 4096> buffer;
-  std::size_t got = 0;
-  while ((got = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-    o.out.append(buffer.data(), got);
-  const int status = ::pclose(pipe);
-  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
-}
+using Outcome = ::revisit::test::CliOutcome;
+using ::revisit::test::run_cli;
 
 class CliInsert : public ::testing::Test {
  protected:

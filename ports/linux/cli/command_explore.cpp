@@ -99,6 +99,20 @@ int run(CommandContext& context) {
                "(max %.2f), %.1f s\n",
                result.sessions, result.collisions, 100.0 * result.return_home_rate, p.median, p.max,
                result.wall_time_s);
+  // The visitation per region and the detection latency: what the report's tables lead with.
+  std::string regions;
+  for (const auto& [name, rate] : result.regions) {
+    char cell[96];
+    std::snprintf(cell, sizeof cell, "%s%s %.2f%s", regions.empty() ? "" : ", ", name.c_str(), rate,
+                  name == result.dynamic_region ? " (dynamic)" : "");
+    regions += cell;
+  }
+  if (!regions.empty()) std::fprintf(stderr, "regions visited: %s\n", regions.c_str());
+  if (!result.latencies.empty()) {
+    const explore_port::Summary l = explore_port::summarise(result.latencies);
+    std::fprintf(stderr, "change-detection latency: median %.2f sessions over %zu changes\n",
+                 l.median, result.latencies.size());
+  }
   return ok ? kExitOk : kExitFailure;
 }
 

@@ -1,0 +1,73 @@
+// End-to-end checks of `revisit explore`, running the real executable: a short mission writes
+// its outputs and a summary a person can read; a bad parameter file or flag stops it before it
+// flies, with one line that names the problem.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "cli_runner.hpp"
+
+namespace revisit::test {
+namespace {
+
+class CliExplore : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("revisit_cli_explore_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(CliExplore, AShortMissionWritesItsOutputsAndSummarisesThem) {
+  const CliOutcome o =
+      run_cli("explore --world four-rooms-dynamic --sessions 2 --out '" + path("out") + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  for (const char* file : {"metrics.json", "sessions.csv", "report.md"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir_ / "out" / file)) << file;
+  }
+  EXPECT_NE(o.out.find("2 sessions: 0 collisions, 100% returned home"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("regions visited: centre "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("west "), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find(" (dynamic)"), std::string::npos) << o.out;
+}
+
+TEST_F(CliExplore, ABadParameterFileStopsItWithFileAndLine) {
+  const std::string cfg = path("bad.cfg");
+  std::ofstream(cfg) << "# a comment\nsim.step_s = 0\n";
+  const CliOutcome o =
+      run_cli("explore --sessions 1 --config '" + cfg + "' --out '" + path("out") + "'");
+  EXPECT_EQ(o.exit_code, 2) << o.out;
+  EXPECT_NE(o.out.find(cfg + ":2: sim.step_s = 0 is outside [0.001, 1]"), std::string::npos)
+      << o.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out" / "metrics.json"));
+}
+
+TEST_F(CliExplore, ParametersThatDoNotFitTheWorldStopItBeforeItFlies) {
+  const std::string cfg = path("slice.cfg");
+  std::ofstream(cfg) << "metrics.slice_z_m = 9\n";
+  const CliOutcome o = run_cli("explore --world empty-room --sessions 1 --config '" + cfg +
+                               "' --out '" + path("out") + "'");
+  EXPECT_EQ(o.exit_code, 1) << o.out;
+  EXPECT_NE(o.out.find("metrics.slice_z_m = 9 is outside the box of world empty-room"),
+            std::string::npos)
+      << o.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out" / "metrics.json"));
+}
+
+TEST_F(CliExplore, AnUnknownFlagIsAUsageError) {
+  const CliOutcome o = run_cli("explore --sesions 3");
+  EXPECT_EQ(o.exit_code, 2);
+  EXPECT_NE(o.out.find("unknown flag --sesions"), std::string::npos) << o.out;
+}
+
+}  // namespace
+}  // namespace revisit::test
