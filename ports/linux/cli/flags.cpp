@@ -161,17 +161,17 @@ const FlagSet::Flag& FlagSet::find_checked(const std::string& name, bool (*kind_
   std::abort();
 }
 
-// User text in a message: no control characters (no terminal escapes; UTF-8 stays), not too long.
-static std::string printable(const std::string& text) {
-  constexpr std::size_t kMax = 60;
+std::string printable_text(const std::string& text, std::size_t max_chars) {
   std::string out;
-  for (std::size_t i = 0; i < text.size() && i < kMax; ++i) {
+  for (std::size_t i = 0; i < text.size() && i < max_chars; ++i) {
     const unsigned char ch = static_cast<unsigned char>(text[i]);
     out += (ch < 0x20 || ch == 0x7f) ? '?' : static_cast<char>(ch);
   }
-  if (text.size() > kMax) out += "...";
+  if (text.size() > max_chars) out += "...";
   return out;
 }
+
+static std::string printable(const std::string& text) { return printable_text(text, 60); }
 
 static std::string quoted(const std::string& text) { return "'" + printable(text) + "'"; }
 

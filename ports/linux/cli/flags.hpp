@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -101,5 +102,8 @@ bool parse_finite_double(const std::string& text, double* out);
 std::string format_double(double value);
 // The same for a float ("0.1", not the double 0.100000001490116).
 std::string format_float(float value);
+// User text for a message: control characters (terminal escapes) become '?', UTF-8 stays, and
+// more than max_chars bytes are cut with "...".
+std::string printable_text(const std::string& text, std::size_t max_chars);
 
 }  // namespace revisit::cli

@@ -259,16 +259,7 @@ namespace {
 constexpr std::size_t kMaxQuoted = 40;
 constexpr double kMaxStepsPerSession = 1.0e7;  // a mission's run time stays bounded
 
-// Input text quoted in a message: no control characters (UTF-8 stays), and not too long.
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (std::size_t i = 0; i < s.size() && i < kMaxQuoted; ++i) {
-    const unsigned char ch = static_cast<unsigned char>(s[i]);
-    q += (ch < 0x20 || ch == 0x7f) ? '?' : static_cast<char>(ch);
-  }
-  if (s.size() > kMaxQuoted) q += "...";
-  return q + "'";
-}
+std::string quoted(const std::string& s) { return "'" + cli::printable_text(s, kMaxQuoted) + "'"; }
 
 // The parameter's value as the program holds it (FOVs in degrees, as the file gives them).
 double field_value(const MissionConfig& c, const ConfigParam& p) {
@@ -457,19 +448,16 @@ std::string describe_config(MissionConfig& c) {
   using T = ConfigParam::Type;
   std::ostringstream out;
   for (const ConfigParam& p : config_params(c)) {
+    const double v = field_value(c, p);
     out << p.name << " = ";
-    if (p.name == "gain.hfov_deg") {
-      out << cli::format_float(c.explorer.gain.hfov_rad * kRadToDeg);
-    } else if (p.name == "gain.vfov_deg") {
-      out << cli::format_float(c.explorer.gain.vfov_rad * kRadToDeg);
-    } else if (p.type == T::kBool) {
-      out << (*static_cast<bool*>(p.field) ? "true" : "false");
+    if (p.type == T::kBool) {
+      out << (v != 0.0 ? "true" : "false");
     } else if (p.type == T::kFloat) {
-      out << cli::format_float(*static_cast<float*>(p.field));
+      out << cli::format_float(static_cast<float>(v));
     } else if (p.type == T::kDouble) {
-      out << cli::format_double(*static_cast<double*>(p.field));
+      out << cli::format_double(v);
     } else {
-      out << *static_cast<std::uint32_t*>(p.field);
+      out << static_cast<std::uint32_t>(v);
     }
     out << "\n";
   }
