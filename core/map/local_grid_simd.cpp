@@ -194,6 +194,9 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       _mm256_store_si256(reinterpret_cast<__m256i*>(word), _mm256_srli_epi64(bit, 6));
       _mm256_store_si256(reinterpret_cast<__m256i*>(mask),
                          _mm256_sllv_epi64(one, _mm256_and_si256(bit, low6)));
+      // Read back as scalars: GCC otherwise turns the loads into lane extractions, two or three
+      // instructions each (W1-small: +3 % with eight lanes, +6 % with four).
+      asm volatile("" : : "r"(word), "r"(mask) : "memory");
       for (int l = 0; l < kWidth; ++l) {
         lin[word[l]] |= mask[l];
       }
@@ -312,6 +315,9 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(
       alignas(64) std::uint64_t mask[kWidth];
       _mm512_store_si512(word, _mm512_srli_epi64(bit, 6));
       _mm512_store_si512(mask, _mm512_sllv_epi64(one, _mm512_and_si512(bit, low6)));
+      // Read back as scalars: GCC otherwise turns the loads into lane extractions, two or three
+      // instructions each (W1-small: +3 % with eight lanes, +6 % with four).
+      asm volatile("" : : "r"(word), "r"(mask) : "memory");
       for (int l = 0; l < kWidth; ++l) {
         lin[word[l]] |= mask[l];
       }
