@@ -35,6 +35,9 @@ TEST(BuiltinWorlds, MissingFileIsOneErrorNamingThePath) {
   EXPECT_FALSE(r.ok);
   ASSERT_EQ(r.errors.size(), 1u);
   EXPECT_EQ(r.errors[0].file, "/nonexistent/x.world");
+  // About the whole file: no line number.
+  EXPECT_EQ(r.errors[0].text().rfind("/nonexistent/x.world: cannot read world file", 0), 0u)
+      << r.errors[0].text();
 }
 
 TEST(BuiltinWorlds, DynamicVariantIsTheBasePlusThreeDynamicBoxes) {

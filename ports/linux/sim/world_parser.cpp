@@ -122,7 +122,10 @@ class LineParser {
 
 }  // namespace
 
-std::string WorldError::text() const { return file + ":" + std::to_string(line) + ": " + message; }
+std::string WorldError::text() const {
+  if (line <= 0) return file + ": " + message;  // about the whole file (it cannot be read)
+  return file + ":" + std::to_string(line) + ": " + message;
+}
 
 WorldParseResult parse_world(std::string_view text, const std::string& file_name) {
   WorldParseResult result;

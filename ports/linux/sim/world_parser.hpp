@@ -7,10 +7,10 @@
 
 namespace revisit::sim {
 
-// One problem in a world file; text() is "file:line: message".
+// One problem in a world file; text() is "file:line: message", or "file: message" for line 0.
 struct WorldError {
   std::string file;
-  int line = 0;
+  int line = 0;  // 0: the whole file (it cannot be read)
   std::string message;
   std::string text() const;
 };
