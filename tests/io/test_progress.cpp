@@ -34,6 +34,20 @@ TEST(Progress, PlainModeWritesWholeLinesWithoutCarriageReturns) {
   EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 2) << text;
 }
 
+TEST(Progress, PlainModeDoesNotRepeatTheLastLineAtFinish) {
+  std::FILE* f = std::tmpfile();
+  ASSERT_NE(f, nullptr);
+  {
+    Progress progress("explore", 3, "sessions", /*terminal=*/false, /*plain_interval_s=*/0.0, f);
+    for (int i = 1; i <= 3; ++i) progress.update(static_cast<std::uint64_t>(i));
+    progress.finish();
+  }
+  const std::string text = read_all(f);
+  std::fclose(f);
+  EXPECT_EQ(text.find("explore: 100%  3/3"), text.rfind("explore: 100%  3/3")) << text;
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 3) << text;
+}
+
 TEST(Progress, TerminalModeRedrawsOneLineAndEndsWithNewline) {
   std::FILE* f = std::tmpfile();
   ASSERT_NE(f, nullptr);
