@@ -86,6 +86,14 @@ TEST_F(CliExperiments, AnUnknownSetupStopsItBeforeAnyRun) {
   EXPECT_FALSE(std::filesystem::exists(dir_ / "out/report.md"));
 }
 
+TEST_F(CliExperiments, AnEnvironmentGivenTwiceStopsItBeforeAnyRun) {
+  const CliOutcome o =
+      run_cli("experiments --envs four-rooms,apartment,four-rooms --out '" + out() + "'");
+  EXPECT_EQ(o.exit_code, 2) << o.out;
+  EXPECT_NE(o.out.find("--envs: four-rooms is given twice"), std::string::npos) << o.out;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "out/report.md"));
+}
+
 TEST_F(CliExperiments, ASeedThatIsNotAWholeNumberOrIsRepeatedStopsItBeforeAnyRun) {
   CliOutcome o = run_cli("experiments --seeds 1,x --out '" + out() + "'");
   EXPECT_EQ(o.exit_code, 2) << o.out;

@@ -4,7 +4,8 @@ add_library(revisit_explore_port STATIC
   mission_config.cpp
   mission.cpp
   metrics.cpp
-  report.cpp)
+  report.cpp
+  experiments_report.cpp)
 target_include_directories(revisit_explore_port PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(revisit_explore_port PUBLIC revisit::core revisit::hal revisit::sim
                       revisit_cli_support PRIVATE revisit_tool_flags)
