@@ -77,6 +77,22 @@ TEST_F(CliExperiments, SeveralSeedsRunOneCampaignEachAndReportTheTargetsPerSeed)
   EXPECT_NE(summary.find("[seed 5](seed-5/report.md)"), std::string::npos) << summary;
 }
 
+TEST_F(CliExperiments, SeveralSeedsCountTheSeedsInWhichAGainMetAllItsComparisons) {
+  const CliOutcome o = run_cli(
+      "experiments --sessions 1 --envs four-rooms --setups "
+      "dynamic-off,dynamic-on --seeds 3,5 --out '" +
+      out() + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  const std::string summary = read(dir_ / "out/report.md");
+  EXPECT_NE(summary.find("## All three comparisons with the gain off met"), std::string::npos)
+      << summary;
+  // In one session no box changes, so no detection latency is measured: never all three met.
+  EXPECT_NE(summary.find("| four-rooms, thesis gain | none | 0 of 2 |"), std::string::npos)
+      << summary;
+  EXPECT_NE(summary.find("| every environment and gain | | 0 of 2 |"), std::string::npos)
+      << summary;
+}
+
 TEST_F(CliExperiments, AnUnknownSetupStopsItBeforeAnyRun) {
   const CliOutcome o = run_cli("experiments --setups none,dynamic-offf --out '" + out() + "'");
   EXPECT_EQ(o.exit_code, 2) << o.out;

@@ -73,8 +73,9 @@ RunNumbers numbers_of(const MissionResult& r) {
 std::vector<TargetCheck> check_targets(const std::vector<std::string>& envs,
                                        const std::map<std::string, RunNumbers>& results) {
   std::vector<TargetCheck> checks;
+  std::string group;  // of the targets added next
   auto target = [&](const std::string& what, const std::string& measured, bool met) {
-    checks.push_back({what, measured, met});
+    checks.push_back({what, measured, met, group});
   };
   if (!results.empty()) {
     unsigned collisions = 0;
@@ -125,6 +126,7 @@ std::vector<TargetCheck> check_targets(const std::vector<std::string>& envs,
                                (mode == "on"      ? "thesis gain"
                                 : mode == "gated" ? "gated gain"
                                                   : "revisit-first");
+      group = what;
       const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
       const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;
       target(what + ": dynamic region (" + g + ") visitation ≥ 1.5× with the gain on",
@@ -261,6 +263,41 @@ void write_seed_summary(const std::string& dir, const std::string& reproduce,
     }
     f << " " << met << " of " << measured << " |\n";
   }
+  std::vector<std::string> groups;
+  for (const auto& per_seed : checks) {
+    for (const TargetCheck& t : per_seed) {
+      if (!t.group.empty() && std::find(groups.begin(), groups.end(), t.group) == groups.end()) {
+        groups.push_back(t.group);
+      }
+    }
+  }
+  if (groups.empty()) return;
+  f << "\n## All three comparisons with the gain off met\n\n| environment, gain | seeds | met in "
+       "|\n|---|---|---|\n";
+  std::size_t all_met = 0, all_measured = 0;
+  for (const std::string& g : groups) {
+    std::string which;
+    std::size_t met = 0, measured = 0;
+    for (std::size_t i = 0; i < checks.size(); ++i) {
+      bool any = false, every = true;
+      for (const TargetCheck& t : checks[i]) {
+        if (t.group != g) continue;
+        any = true;
+        every = every && t.met;
+      }
+      if (!any) continue;
+      ++measured;
+      if (every) {
+        ++met;
+        which += std::string(which.empty() ? "" : ", ") + std::to_string(seeds[i]);
+      }
+    }
+    all_met += met;
+    all_measured += measured;
+    f << "| " << g << " | " << (which.empty() ? "none" : which) << " | " << met << " of "
+      << measured << " |\n";
+  }
+  f << "| every environment and gain | | " << all_met << " of " << all_measured << " |\n";
 }
 
 }  // namespace revisit::explore_port

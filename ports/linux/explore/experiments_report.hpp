@@ -43,6 +43,7 @@ struct TargetCheck {
   std::string what;
   std::string measured;
   bool met = false;
+  std::string group;  // "ENV, GAIN" for the gain-on/off comparisons (three targets), else ""
 };
 // The targets the runs in `results` (by run id, ENV-SETUP) allow to check; a target whose runs
 // are missing is left out.
@@ -59,8 +60,9 @@ struct CampaignReport {
 // targets. Runs not (yet) in `results` show as "not run".
 void write_campaign_report(const std::string& dir, const CampaignReport& c,
                            const std::map<std::string, RunNumbers>& results);
-// DIR/report.md for several seeds (campaigns in DIR/seed-N/): each target per seed, and in how
-// many seeds it was met.
+// DIR/report.md for several seeds (campaigns in DIR/seed-N/): each target per seed, in how many
+// seeds it was met, and for each environment and gain the seeds in which all three of its
+// comparisons with the gain off were met.
 void write_seed_summary(const std::string& dir, const std::string& reproduce,
                         const std::vector<std::uint64_t>& seeds,
                         const std::vector<std::vector<TargetCheck>>& checks);
