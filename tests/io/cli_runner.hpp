@@ -1,10 +1,16 @@
 #pragma once
-// Runs the real `revisit` executable (REVISIT_CLI_PATH) for end-to-end CLI tests.
+// Runs the real `revisit` executable (REVISIT_CLI_PATH) for end-to-end CLI tests, in a folder
+// of their own.
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
+#include <system_error>
 
 #ifndef REVISIT_CLI_PATH
 #error "REVISIT_CLI_PATH must name the revisit executable"
@@ -31,5 +37,34 @@ inline CliOutcome run_cli(const std::string& args) {
   o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return o;
 }
+
+// A fresh folder PREFIX<pid> under the system's temporary folder, removed with the object.
+class TempDir {
+ public:
+  explicit TempDir(const std::string& prefix)
+      : dir_(std::filesystem::temp_directory_path() / (prefix + std::to_string(::getpid()))) {
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+  }
+  ~TempDir() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir_, ignored);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& dir() const { return dir_; }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // The whole file (empty if it cannot be read).
+  std::string read(const std::string& name) const {
+    std::ifstream in(dir_ / name, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  }
+
+ private:
+  std::filesystem::path dir_;
+};
 
 }  // namespace revisit::test

@@ -2,11 +2,9 @@
 // campaigns: the runs chosen with --setups, one report with the targets, one campaign per seed
 // with --seeds, and one-line usage errors before anything runs.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "cli_runner.hpp"
@@ -16,22 +14,10 @@ namespace {
 
 class CliExperiments : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("revisit_cli_experiments_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string out() const { return (dir_ / "out").string(); }
-  std::string read(const std::filesystem::path& p) const {
-    std::ifstream in(p);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-  }
+  std::string out() const { return tmp_.path("out"); }
 
-  std::filesystem::path dir_;
+  TempDir tmp_{"revisit_cli_experiments_"};
+  const std::filesystem::path& dir_ = tmp_.dir();
 };
 
 TEST_F(CliExperiments, TheChosenSetupsRunAndTheReportChecksTheirTargets) {
@@ -43,7 +29,7 @@ TEST_F(CliExperiments, TheChosenSetupsRunAndTheReportChecksTheirTargets) {
   EXPECT_TRUE(std::filesystem::is_regular_file(dir_ / "out/four-rooms-none/metrics.json"));
   EXPECT_TRUE(std::filesystem::is_regular_file(dir_ / "out/four-rooms-dynamic-off/metrics.json"));
   EXPECT_FALSE(std::filesystem::exists(dir_ / "out/four-rooms-dynamic-on"));
-  const std::string report = read(dir_ / "out/report.md");
+  const std::string report = tmp_.read("out/report.md");
   EXPECT_NE(report.find("--setups none,dynamic-off --seed 1"), std::string::npos) << report;
   EXPECT_NE(report.find("| no objects | dynamic objects, gain off |"), std::string::npos) << report;
   EXPECT_NE(report.find("| 0 collisions, 100% return home in every run | 0 collisions"),
@@ -64,11 +50,11 @@ TEST_F(CliExperiments, SeveralSeedsRunOneCampaignEachAndReportTheTargetsPerSeed)
     EXPECT_TRUE(std::filesystem::is_regular_file(dir_ / "out" / seed /
                                                  "four-rooms-dynamic-off/metrics.json"))
         << seed;
-    EXPECT_NE(read(dir_ / "out" / seed / "report.md").find("## Targets (issue 6)"),
+    EXPECT_NE(tmp_.read(std::string("out/") + seed + "/report.md").find("## Targets (issue 6)"),
               std::string::npos)
         << seed;
   }
-  const std::string summary = read(dir_ / "out/report.md");
+  const std::string summary = tmp_.read("out/report.md");
   EXPECT_NE(summary.find("| target | seed 3 | seed 5 | met in |"), std::string::npos) << summary;
   EXPECT_NE(summary.find("| 0 collisions, 100% return home in every run | yes: "),
             std::string::npos)
@@ -83,7 +69,7 @@ TEST_F(CliExperiments, SeveralSeedsCountTheSeedsInWhichAGainMetAllItsComparisons
       "dynamic-off,dynamic-on --seeds 3,5 --out '" +
       out() + "'");
   ASSERT_EQ(o.exit_code, 0) << o.out;
-  const std::string summary = read(dir_ / "out/report.md");
+  const std::string summary = tmp_.read("out/report.md");
   EXPECT_NE(summary.find("## All three comparisons with the gain off met"), std::string::npos)
       << summary;
   // In one session no box changes, so no detection latency is measured: never all three met.

@@ -2,7 +2,6 @@
 // its outputs and a summary a person can read; a bad parameter file or flag stops it before it
 // flies, with one line that names the problem.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -15,16 +14,10 @@ namespace {
 
 class CliExplore : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("revisit_cli_explore_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
-  }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  std::string path(const std::string& name) const { return tmp_.path(name); }
 
-  std::filesystem::path dir_;
+  TempDir tmp_{"revisit_cli_explore_"};
+  const std::filesystem::path& dir_ = tmp_.dir();
 };
 
 TEST_F(CliExplore, AShortMissionWritesItsOutputsAndSummarisesThem) {

@@ -25,18 +25,15 @@ using ::revisit::test::run_cli;
 class CliInsert : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() / ("revisit_cli_" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir_);
-    std::filesystem::create_directories(dir_);
     graph_ = (dir_ / "small.graph").string();
     const std::vector<std::uint8_t> bytes = test::small_graph_bytes(3);
     std::ofstream(graph_, std::ios::binary)
         .write(reinterpret_cast<const char*>(bytes.data()),
                static_cast<std::streamsize>(bytes.size()));
   }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
 
-  std::filesystem::path dir_;
+  ::revisit::test::TempDir tmp_{"revisit_cli_"};
+  const std::filesystem::path& dir_ = tmp_.dir();
   std::string graph_;
 };
 
