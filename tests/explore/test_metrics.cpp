@@ -73,6 +73,16 @@ TEST(MetricsLatency, ChangeSeenAQuarterIntoTheNextSessionIsAQuarterSession) {
   EXPECT_EQ(f.metrics->latencies_whole()[0], 1);
 }
 
+TEST(MetricsLatency, EachLatencyIsAlsoKeptUnderItsBox) {
+  Fixture f;
+  f.session(1, true, 1.0);
+  ASSERT_EQ(f.metrics->latencies_by_box().count("crate"), 1u);  // listed before any change
+  EXPECT_TRUE(f.metrics->latencies_by_box().at("crate").empty());
+  f.session(2, false, 5.0);
+  ASSERT_EQ(f.metrics->latencies_by_box().at("crate").size(), 1u);
+  EXPECT_DOUBLE_EQ(f.metrics->latencies_by_box().at("crate")[0], 0.25);
+}
+
 TEST(MetricsLatency, ChangeMissedForOneSessionAddsAWholeSession) {
   Fixture f;
   f.session(1, true, 1.0);

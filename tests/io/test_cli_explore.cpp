@@ -33,6 +33,26 @@ TEST_F(CliExplore, AShortMissionWritesItsOutputsAndSummarisesThem) {
   EXPECT_NE(o.out.find(" (dynamic)"), std::string::npos) << o.out;
 }
 
+TEST_F(CliExplore, MetricsJsonHoldsEveryTopLevelKeyTheIssueAsksFor) {
+  const CliOutcome o =
+      run_cli("explore --world four-rooms-dynamic --sessions 2 --out '" + path("out") + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  const std::string json = tmp_.read("out/metrics.json");
+  for (const char* key :
+       {"\"sessions\": 2", "\"collisions\": ", "\"return_home_rate\": ", "\"regions\": {",
+        "\"detection_latency_sessions\": {\"median\": ", "\"p90\": ", "\"count\": ",
+        "\"staleness_mean\": ", "\"brier_p_fo\": ", "\"brier_p_of\": ",
+        "\"replan_ms\": {\"median\": ", "\"p99\": ", "\"max\": "}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  // Each dynamic box of the world, by name, with its own latency.
+  for (const char* box : {"\"object-a\": {\"median\": ", "\"object-b\": {\"median\": ",
+                          "\"object-c\": {\"median\": "}) {
+    EXPECT_NE(json.find(box), std::string::npos) << box;
+  }
+  EXPECT_NE(json.find("\"detection_latency_by_box\": {"), std::string::npos);
+}
+
 TEST_F(CliExplore, ABadParameterFileStopsItWithFileAndLine) {
   const std::string cfg = path("bad.cfg");
   std::ofstream(cfg) << "# a comment\nsim.step_s = 0\n";

@@ -78,6 +78,7 @@ MissionMetrics::MissionMetrics(const sim::World& world, float resolution_m, doub
       if (d <= 0.5 * r + kEps) b.shell.push_back(idx);
     });
     dynamic_box_index_.push_back(i);
+    latencies_by_box_[b.name];  // listed even if it never changes
     boxes_.push_back(std::move(b));
     if (dynamic_region_.empty()) {
       const Eigen::Vector3d mid = 0.5 * (box.min + box.max);
@@ -197,6 +198,7 @@ void MissionMetrics::session_end(const map::DynamicMap& map, int session, double
         at_s >= 0.0 && duration_s > 0.0 ? std::min(1.0, std::max(0.0, at_s / duration_s)) : 1.0;
     for (int k : b.pending) {
       latencies_.push_back(double(session - k) + share);
+      latencies_by_box_[b.name].push_back(double(session - k) + share);
       latencies_whole_.push_back(session - k + 1);
     }
     b.pending.clear();

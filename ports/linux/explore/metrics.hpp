@@ -48,6 +48,10 @@ class MissionMetrics {
   const std::vector<double>& latencies() const { return latencies_; }
   // The same in whole sessions (1 = re-observed in the first session after the change).
   const std::vector<int>& latencies_whole() const { return latencies_whole_; }
+  // The fractional latencies again, by dynamic box (every box, also one that never changed).
+  const std::map<std::string, std::vector<double>>& latencies_by_box() const {
+    return latencies_by_box_;
+  }
   int unresolved_changes() const;
   double staleness_mean() const;
   double brier_fo() const { return brier_fo_n_ ? brier_fo_sum_ / double(brier_fo_n_) : 0.0; }
@@ -99,6 +103,7 @@ class MissionMetrics {
   std::vector<SessionNumbers> sessions_;
   std::vector<double> latencies_;
   std::vector<int> latencies_whole_;
+  std::map<std::string, std::vector<double>> latencies_by_box_;
   double brier_fo_sum_ = 0.0, brier_of_sum_ = 0.0;
   std::uint64_t brier_fo_n_ = 0, brier_of_n_ = 0;
   int sessions_ended_ = 0;

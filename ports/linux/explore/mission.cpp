@@ -241,6 +241,7 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
   result->dynamic_region = metrics.dynamic_region();
   result->latencies = metrics.latencies();
   result->latencies_whole = metrics.latencies_whole();
+  result->latencies_by_box = metrics.latencies_by_box();
   result->unresolved_changes = metrics.unresolved_changes();
   result->staleness_mean = metrics.staleness_mean();
   result->brier_fo = metrics.brier_fo();

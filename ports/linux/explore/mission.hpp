@@ -40,6 +40,7 @@ struct MissionResult {
   std::string dynamic_region;
   std::vector<double> latencies;     // sessions, fractional (MissionMetrics::latencies)
   std::vector<int> latencies_whole;  // whole sessions, 1 = the first session after the change
+  std::map<std::string, std::vector<double>> latencies_by_box;  // `latencies` by dynamic box
   int unresolved_changes = 0;
   double staleness_mean = 0, brier_fo = 0, brier_of = 0;
   std::uint64_t brier_fo_count = 0, brier_of_count = 0;

@@ -96,6 +96,16 @@ std::string metrics_json(const MissionResult& r, const RunLabel& label) {
   o << "  \"detection_latency_sessions\": {\"median\": " << (l.count ? num(l.median) : "null")
     << ", \"p90\": " << (l.count ? num(l.p90) : "null") << ", \"count\": " << l.count
     << ", \"unresolved\": " << r.unresolved_changes << "},\n";
+  o << "  \"detection_latency_by_box\": {";
+  bool first_box = true;
+  for (const auto& [name, values] : r.latencies_by_box) {
+    const Summary b = summarise(values);
+    o << (first_box ? "" : ", ") << quote(name)
+      << ": {\"median\": " << (b.count ? num(b.median) : "null") << ", \"count\": " << b.count
+      << "}";
+    first_box = false;
+  }
+  o << "},\n";
   std::vector<double> whole(r.latencies_whole.begin(), r.latencies_whole.end());
   const Summary lw = summarise(whole);
   o << "  \"detection_latency_whole_sessions\": {\"median\": "
