@@ -51,6 +51,9 @@ TEST_F(CliExplore, MetricsJsonHoldsEveryTopLevelKeyTheIssueAsksFor) {
     EXPECT_NE(json.find(box), std::string::npos) << box;
   }
   EXPECT_NE(json.find("\"detection_latency_by_box\": {"), std::string::npos);
+  EXPECT_NE(
+      tmp_.read("out/report.md").find("| the same by box (median sessions, changes) | object-a "),
+      std::string::npos);
 }
 
 TEST_F(CliExplore, ABadParameterFileStopsItWithFileAndLine) {

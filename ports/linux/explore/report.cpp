@@ -250,6 +250,14 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
     f << "| the same in whole sessions (1 = re-observed in the first session after the change) | "
          "median "
       << (lw.count ? num(lw.median) : "-") << ", p90 " << (lw.count ? num(lw.p90) : "-") << " |\n";
+    if (!r.latencies_by_box.empty()) {
+      f << "| the same by box (median sessions, changes) |";
+      for (const auto& [name, values] : r.latencies_by_box) {
+        const Summary b = summarise(values);
+        f << " " << name << " " << (b.count ? num(b.median) : "-") << " (" << b.count << ")";
+      }
+      f << " |\n";
+    }
     f << "| staleness (share of known voxels wrong at session start, mean) | "
       << num(r.staleness_mean) << " |\n";
     f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
