@@ -40,13 +40,12 @@ void Progress::finish() {
   const double elapsed_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   // A log already holds the last count's line; a terminal redraws it with the final time.
-  if (terminal_ || !drawn_ || drawn_done_ != done_) draw(done_, elapsed_s);
+  if (terminal_ || last_draw_s_ < 0.0 || drawn_done_ != done_) draw(done_, elapsed_s);
   if (terminal_) std::fputc('\n', out_);
   std::fflush(out_);
 }
 
 void Progress::draw(std::uint64_t done, double elapsed_s) {
-  drawn_ = true;
   drawn_done_ = done;
   const double fraction =
       total_ == 0 ? 1.0 : static_cast<double>(done) / static_cast<double>(total_);

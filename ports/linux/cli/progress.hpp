@@ -34,8 +34,7 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
   double last_draw_s_ = -1.0;
   std::uint64_t done_ = 0;
-  bool drawn_ = false;            // a line has been drawn ...
-  std::uint64_t drawn_done_ = 0;  // ... showing this count
+  std::uint64_t drawn_done_ = 0;  // the count the last line drawn showed
   bool finished_ = false;
 };
 

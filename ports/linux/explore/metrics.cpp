@@ -196,9 +196,11 @@ void MissionMetrics::session_end(const map::DynamicMap& map, int session, double
     // Seen by the end but not noted on the way (no progress call): counts as the whole session.
     const double share =
         at_s >= 0.0 && duration_s > 0.0 ? std::min(1.0, std::max(0.0, at_s / duration_s)) : 1.0;
+    std::vector<double>& box_latencies = latencies_by_box_[b.name];
     for (int k : b.pending) {
-      latencies_.push_back(double(session - k) + share);
-      latencies_by_box_[b.name].push_back(double(session - k) + share);
+      const double latency = double(session - k) + share;
+      latencies_.push_back(latency);
+      box_latencies.push_back(latency);
       latencies_whole_.push_back(session - k + 1);
     }
     b.pending.clear();
