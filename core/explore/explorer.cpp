@@ -221,12 +221,13 @@ void Explorer::score_tree(ReplanResult* out) {
   out->best_score = best_score;
 }
 
-Status Explorer::find_revisit_view(const plan::Vec3f& position, Rng& rng, RevisitView* out) {
+Status Explorer::find_revisit_view(const plan::Vec3f& position, Rng& rng, RevisitView* out,
+                                   const plan::Vec3f* then_to) {
   if (out == nullptr) return Status::kInvalidArgument;
   *out = RevisitView{};
   if (!config_.revisit.enabled) return Status::kNotFound;
   ++stats_.revisit_searches;
-  const Status s = revisit_.find(*map_, *checker_, position, rng, out);
+  const Status s = revisit_.find(*map_, *checker_, position, rng, out, then_to);
   if (s == Status::kOk) ++stats_.revisit_views;
   return s;
 }

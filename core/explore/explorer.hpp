@@ -101,9 +101,10 @@ class Explorer {
                    plan::Vec3f* waypoints, std::uint32_t capacity, std::uint32_t* count);
 
   // The view from which the most voxels are expected to have changed since last seen
-  // (RevisitViewFinder on the map as it is). kNotFound when revisiting is off or nothing is
-  // worth it; kOutOfBounds for a position outside the planning bounds.
-  Status find_revisit_view(const plan::Vec3f& position, Rng& rng, RevisitView* out);
+  // (RevisitViewFinder on the map as it is; with then_to, one on the way there). kNotFound when
+  // revisiting is off or nothing is worth it; kOutOfBounds for a position outside the bounds.
+  Status find_revisit_view(const plan::Vec3f& position, Rng& rng, RevisitView* out,
+                           const plan::Vec3f* then_to = nullptr);
   // The heading to park at `home` with at a session's end (RevisitViewFinder::park_yaw).
   Status revisit_park_yaw(const plan::Vec3f& home, float* yaw_rad);
   bool revisit_enabled() const { return config_.revisit.enabled; }

@@ -35,7 +35,8 @@ Status RevisitViewFinder::init(const RevisitConfig& config, const GainConfig& ca
       !(config.lambda >= 0.0f) || !std::isfinite(config.min_expected_changes) ||
       !(config.min_transition_p >= 0.0f && config.min_transition_p <= 1.0f) ||
       !(config.min_mean_change_p >= 0.0f && config.min_mean_change_p <= 1.0f) ||
-      !(camera.range_m > 0.0f) || !(camera.vfov_rad > 0.0f)) {
+      !(config.way_home_max_detour_m > 0.0f) || !(camera.range_m > 0.0f) ||
+      !(camera.vfov_rad > 0.0f)) {
     return Status::kInvalidArgument;
   }
   if (arena.remaining() < required_bytes(config)) return Status::kCapacity;
@@ -283,13 +284,17 @@ Status RevisitViewFinder::park_yaw(const VoxelSource& map, const plan::Vec3f& po
 }
 
 Status RevisitViewFinder::find(const VoxelSource& map, plan::EdgeChecker& checker,
-                               const plan::Vec3f& start, Rng& rng, RevisitView* out) {
+                               const plan::Vec3f& start, Rng& rng, RevisitView* out,
+                               const plan::Vec3f* then_to) {
   if (blocks_ == nullptr) return Status::kNotInitialised;
   *out = RevisitView{};
   if (!plan::is_finite(start) || !bounds_.contains(start)) return Status::kOutOfBounds;
   weigh_blocks(map);
   out->changing_blocks = changing_blocks_;
   if (block_count_ == 0) return Status::kNotFound;
+  // A view on the way home costs no exploring time: any expected change is worth it.
+  const float min_mean_p = then_to != nullptr ? 0.0f : config_.min_mean_change_p;
+  const float direct = then_to != nullptr ? plan::distance(start, *then_to) : 0.0f;
   float total = 0.0f;
   for (std::uint32_t i = 0; i < block_count_; ++i) total += blocks_[i].weight;
   checker.hold_map();
@@ -309,15 +314,21 @@ Status RevisitViewFinder::find(const VoxelSource& map, plan::EdgeChecker& checke
                       target.z + rng.uniform(-0.5f, 1.0f)};
     }
     if (!bounds_.contains(c)) continue;
-    const float flight = plan::distance(c, start);
-    if (flight > config_.max_distance_m || !checker.edge_free(c, c)) continue;
+    // The flight it adds: to it, or on the way to then_to, the detour.
+    const float flight = then_to != nullptr
+                             ? plan::distance(c, start) + plan::distance(c, *then_to) - direct
+                             : plan::distance(c, start);
+    if (flight > (then_to != nullptr ? config_.way_home_max_detour_m : config_.max_distance_m) ||
+        !checker.edge_free(c, c)) {
+      continue;
+    }
     float yaw = 0.0f;
     std::uint32_t seen = 0;
     float voxels = 0.0f;
     const float expected = score(map, c, view_range_m_, &yaw, &voxels, &seen);
     const float discounted = expected * std::exp(-config_.lambda * flight);
-    if (expected >= config_.min_expected_changes &&
-        expected >= config_.min_mean_change_p * voxels && discounted > best) {
+    if (expected >= config_.min_expected_changes && expected >= min_mean_p * voxels &&
+        discounted > best) {
       best = discounted;
       out->position = c;
       out->yaw_rad = yaw;

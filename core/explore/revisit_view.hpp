@@ -36,6 +36,12 @@ struct RevisitConfig {
   float min_mean_change_p = 0.52f;
   std::uint32_t yaw_bins = 36;      // headings a view is scored in (the window: the gain's hfov)
   bool park_facing_changes = true;  // end each session at home facing the likeliest changes
+  // When to fly to the view: after exploring, on the way home (true), or before exploring.
+  // On the way home it costs no exploring time, so every other place is explored as without
+  // revisits; the view is then chosen by the flight it adds to the way home, at most
+  // way_home_max_detour_m, and needs no min_mean_change_p (see core/explore/README.md).
+  bool on_way_home = true;
+  float way_home_max_detour_m = 10.0f;
 };
 
 // The chosen view.
@@ -67,11 +73,12 @@ class RevisitViewFinder {
   Status init(const RevisitConfig& config, const GainConfig& camera, float resolution_m,
               const plan::Aabb& bounds, MemoryArena& arena);
 
-  // kOk with the best view; kNotFound when no candidate expects min_expected_changes at a mean
-  // of min_mean_change_p;
+  // With then_to, the view is one on the way from start to *then_to (the way home), scored by
+  // the flight it adds. kOk with the best view; kNotFound when no candidate expects
+  // min_expected_changes (and, without then_to, at a mean of min_mean_change_p);
   // kOutOfBounds for a start that is not finite or outside the bounds.
   Status find(const VoxelSource& map, plan::EdgeChecker& checker, const plan::Vec3f& start,
-              Rng& rng, RevisitView* out);
+              Rng& rng, RevisitView* out, const plan::Vec3f* then_to = nullptr);
 
   // The heading at `position` (home, at the end of a session) that sees the most voxels
   // expected to change by the next session, counting what this session saw as seen one session

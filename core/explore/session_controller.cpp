@@ -128,7 +128,9 @@ Status SessionController::begin_session() {
   spin_index_ = 0;
   spun_ = false;
   returning_ = false;
-  revisit_pending_ = explorer_->revisit_enabled();
+  revisit_pending_ = explorer_->revisit_enabled() && !explorer_->config().revisit.on_way_home;
+  detour_pending_ = false;
+  detouring_ = false;
   home_yaw_ = config_.home.yaw_rad;
   state_ = SessionState::kExploring;
   log(hal::LogLevel::kInfo, "session begins");
@@ -218,6 +220,7 @@ SessionState SessionController::step(Rng& rng) {
       push_trail(p);
       ++stats_.legs_blocked;
       if (state_ != SessionState::kReturning) {
+        detouring_ = false;
         explorer_->abandon();
         state_ = SessionState::kExploring;
       } else {
@@ -256,7 +259,7 @@ SessionState SessionController::step(Rng& rng) {
       fly_to_target(pose, now);
       break;
     case SessionState::kRevisiting:
-      if (budget_spent(now)) {
+      if (budget_spent(now) && !detouring_) {
         hal_.motion->stop();
         push_trail(p);  // stopped partway along a straight leg
         start_return(pose, now);
@@ -354,7 +357,10 @@ bool SessionController::start_revisit(const hal::Pose& pose, std::uint64_t now_u
   revisit_pending_ = false;
   const plan::Vec3f p = to_plan(pose.position);
   RevisitView view;
-  if (explorer_->find_revisit_view(p, rng, &view) != Status::kOk) return false;
+  const plan::Vec3f home = to_plan(config_.home.position);
+  if (explorer_->find_revisit_view(p, rng, &view, returning_ ? &home : nullptr) != Status::kOk) {
+    return false;
+  }
   std::uint32_t count = 0;
   if (plan::distance(p, view.position) <= config_.home_tolerance_m &&
       explorer_->leg_free(p, view.position)) {
@@ -381,16 +387,19 @@ void SessionController::follow_revisit(const hal::Pose& pose, std::uint64_t now_
   const bool reached = hal_.motion->progress().reached;
   if (!reached && seconds(leg_start_us_, now_us) <= config_.waypoint_timeout_s) return;
   push_trail(to_plan(pose.position));  // a flown leg (or the point a stuck one stopped at)
-  if (!reached) {
-    hal_.motion->stop();
-    state_ = SessionState::kExploring;
-    return;
-  }
-  if (++path_index_ < path_count_) {
+  if (reached && ++path_index_ < path_count_) {
     command_waypoint(pose, now_us);
     return;
   }
-  stats_.revisit_reached = true;
+  if (!reached) hal_.motion->stop();
+  if (reached) stats_.revisit_reached = true;
+  if (detouring_) {
+    detouring_ = false;
+    choose_home_yaw();  // what this view saw no longer needs the first look next session
+    home_attempts_ = 0;
+    state_ = SessionState::kPlanningHome;
+    return;
+  }
   state_ = SessionState::kExploring;  // the explorer starts a fresh tree here
 }
 
@@ -398,18 +407,31 @@ void SessionController::start_return(const hal::Pose&, std::uint64_t now_us) {
   if (!returning_) {
     returning_ = true;
     stats_.explore_s = seconds(session_start_us_, now_us);
-    home_yaw_ = config_.home.yaw_rad;
-    float yaw = 0.0f;
-    if (explorer_->revisit_park_yaw(to_plan(config_.home.position), &yaw) == Status::kOk) {
-      home_yaw_ = yaw;
-      stats_.parked_facing_changes = true;
-    }
+    detour_pending_ = explorer_->revisit_enabled() && explorer_->config().revisit.on_way_home;
+    choose_home_yaw();
   }
   home_attempts_ = 0;
   state_ = SessionState::kPlanningHome;
 }
 
+void SessionController::choose_home_yaw() {
+  home_yaw_ = config_.home.yaw_rad;
+  stats_.parked_facing_changes = false;
+  float yaw = 0.0f;
+  if (explorer_->revisit_park_yaw(to_plan(config_.home.position), &yaw) == Status::kOk) {
+    home_yaw_ = yaw;
+    stats_.parked_facing_changes = true;
+  }
+}
+
 void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, Rng& rng) {
+  if (detour_pending_) {
+    detour_pending_ = false;
+    if (start_revisit(pose, now_us, rng)) {
+      detouring_ = true;
+      return;
+    }
+  }
   const plan::Vec3f p = to_plan(pose.position);
   const plan::Vec3f home = to_plan(config_.home.position);
   if (plan::distance(p, home) <= config_.home_tolerance_m) {
@@ -461,7 +483,7 @@ void SessionController::command_waypoint(const hal::Pose& pose, std::uint64_t no
   float yaw = pose.yaw_rad;
   if (d.x * d.x + d.y * d.y > 0.01f) yaw = std::atan2(d.y, d.x);
   if (path_index_ + 1 == path_count_) {
-    yaw = returning_ ? home_yaw_ : path_end_yaw_;  // home, or the revisit view
+    yaw = returning_ && !detouring_ ? home_yaw_ : path_end_yaw_;  // home, or the revisit view
   }
   hal_.motion->command(hal::Pose{to_hal(w), yaw});
   leg_start_us_ = now_us;

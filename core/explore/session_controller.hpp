@@ -49,7 +49,7 @@ enum class SessionState : std::uint8_t {
   kSpinning,   // looking around on the spot
   kExploring,  // about to replan
   kFlyingToTarget,
-  kRevisiting,  // flying a planned path to the session's revisit view (before exploring)
+  kRevisiting,  // flying a planned path to the session's revisit view
   kPlanningHome,
   kReturning,
   kDone,    // home reached, map session closed
@@ -85,10 +85,12 @@ struct SessionStats {
   std::uint32_t max_replan_us = 0;
 };
 
-// The session state machine (thesis §4.2): begin at home -> (with the explorer's revisit on: fly a
-// planned path to the view of the likeliest changes, when there is one) -> explore (replan, fly
-// to the first node of the best branch, repeat) until the time or distance budget -> plan home with
-// the goal-biased search (bounded attempts; then fly the trail backwards) -> at home end_session().
+// The session state machine (thesis §4.2): begin at home -> explore (replan, fly to the first
+// node of the best branch, repeat) until the time or distance budget -> plan home with the
+// goal-biased search (bounded attempts; then fly the trail backwards) -> at home end_session().
+// With the explorer's revisit on, a planned path to the view of the likeliest changes (when
+// there is one) is flown first on the way home, past the spent budget; or, with
+// revisit.on_way_home false, before exploring, within the budget.
 // After every scan the rest of the leg being flown (to the target, or to the next waypoint of
 // a planned way home) is checked against the updated map, and the flight stops where a new
 // observation blocks it. The trail is every point the flight turned or stopped at, so each of
@@ -143,6 +145,7 @@ class SessionController {
   bool start_revisit(const hal::Pose& pose, std::uint64_t now_us, Rng& rng);
   void follow_revisit(const hal::Pose& pose, std::uint64_t now_us);
   void start_return(const hal::Pose& pose, std::uint64_t now_us);
+  void choose_home_yaw();
   void command_waypoint(const hal::Pose& pose, std::uint64_t now_us);
   void finish(SessionState final_state, std::uint64_t now_us);
   void push_trail(const plan::Vec3f& p);
@@ -185,6 +188,8 @@ class SessionController {
   bool spun_ = false;
   bool returning_ = false;
   bool revisit_pending_ = false;  // the session's first replan looks for a revisit view first
+  bool detour_pending_ = false;   // the way home looks for a revisit view first
+  bool detouring_ = false;        // flying to a revisit view on the way home
   float path_end_yaw_ = 0.0f;     // heading at the planned path's last waypoint
   float home_yaw_ = 0.0f;         // heading to arrive home with (revisit: facing the changes)
 };

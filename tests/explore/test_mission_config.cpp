@@ -70,7 +70,7 @@ TEST(MissionConfig, EveryDefaultLiesInItsRangeAndKeepsEveryRule) {
   std::string error;
   EXPECT_TRUE(validate_mission_config(default_mission_config(), &error)) << error;
   MissionConfig revisit = default_mission_config();
-  use_revisit_first(&revisit.explorer);
+  use_revisits(&revisit.explorer);
   use_gated_dynamic_gain(&revisit.explorer.gain);
   EXPECT_TRUE(validate_mission_config(revisit, &error)) << error;
 }

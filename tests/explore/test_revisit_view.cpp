@@ -114,6 +114,34 @@ TEST(RevisitView, AnObjectSeenInThePreviousSessionWaitsOneMore) {
   EXPECT_EQ(view.changing_blocks, 1u);
 }
 
+TEST(RevisitView, OnTheWayHomeAnObjectSeenInThePreviousSessionIsWorthALook) {
+  // The same object as above: below min_mean_change_p, but a view on the way home costs no
+  // exploring time.
+  Room room(4);
+  Finder f;
+  RevisitView view;
+  const plan::Vec3f home{-2.0f, 0.0f, 1.0f};
+  ASSERT_EQ(f.finder.find(room.map, f.checker, {-2.0f, 0.5f, 1.0f}, f.rng, &view, &home),
+            Status::kOk);
+  EXPECT_FLOAT_EQ(view.expected_changes, 64 * 0.5f);
+}
+
+TEST(RevisitView, AViewOnTheWayHomeAddsAtMostTheDetourLimit) {
+  // From start = home at (-2, 0, 1) the detour is twice the distance to the view; views lie
+  // 1..2.5 m from the object 3.9 m away, so at least 1.4 m from home.
+  Room room(3);
+  const plan::Vec3f home{-2.0f, 0.0f, 1.0f};
+  RevisitConfig c = finder_config();
+  c.way_home_max_detour_m = 6.0f;
+  Finder near(c);
+  RevisitView view;
+  ASSERT_EQ(near.finder.find(room.map, near.checker, home, near.rng, &view, &home), Status::kOk);
+  EXPECT_LE(2.0f * plan::distance(view.position, home), 6.0f + 1e-4f);
+  c.way_home_max_detour_m = 2.5f;
+  Finder far(c);
+  EXPECT_EQ(far.finder.find(room.map, far.checker, home, far.rng, &view, &home), Status::kNotFound);
+}
+
 TEST(RevisitView, AnObjectBehindWallsIsNotWorthADetour) {
   Room room(3);
   // Static occupied walls on the faces of the object's block (x 1.6..2.4, y 0..0.8, z 0.8..1.6).

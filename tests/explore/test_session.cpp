@@ -18,7 +18,9 @@ ExplorerConfig explorer_config() { return test::small_explorer_config(40, 400, 3
 // Everything a session needs, with a blind sensor and a teleporting (or stuck) motion. The
 // explorer's gain looks at a hand-built map (all unknown: always something to see).
 struct Rig {
-  explicit Rig(SessionConfig sc = {}, bool revisit = false, bool park = true)
+  // revisit: the revisit view before exploring, or with on_way_home after it.
+  explicit Rig(SessionConfig sc = {}, bool revisit = false, bool park = true,
+               bool on_way_home = false)
       : motion(sc.home), sensor(&motion) {
     map::MapConfig mc;
     mc.block_capacity = 64;
@@ -26,6 +28,7 @@ struct Rig {
     if (revisit) {
       ec.revisit.enabled = true;
       ec.revisit.park_facing_changes = park;
+      ec.revisit.on_way_home = on_way_home;
       ec.revisit.candidates = 48;
       ec.revisit.lambda = 0.0f;
       ec.revisit.min_expected_changes = 5.0f;
@@ -411,6 +414,56 @@ TEST(Session, TheBudgetEndsARevisitLegAndTurnsHome) {
   EXPECT_GE(s.explore_s, c.budget_s);
   EXPECT_LT(s.explore_s, c.budget_s + 0.5f);
   EXPECT_FALSE(rig.saw(SessionState::kFlyingToTarget));
+  EXPECT_TRUE(s.returned_home);
+}
+
+TEST(Session, OnTheWayHomeTheRevisitComesAfterExploring) {
+  Rig rig(short_session(), true, true, true);
+  const plan::Vec3f object{2.8f, 0.4f, 1.2f};
+  place_changing_object(rig.gain_map, object);
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  const SessionStats& s = rig.controller.stats();
+  EXPECT_TRUE(s.revisit_planned);
+  EXPECT_TRUE(s.revisit_reached);
+  EXPECT_TRUE(s.returned_home);
+  // Exploring first (a replan and its flight), then the view, then the way home.
+  std::size_t first_flight = rig.states.size(), first_revisit = rig.states.size();
+  std::size_t last_revisit = 0;
+  for (std::size_t i = 0; i < rig.states.size(); ++i) {
+    if (rig.states[i] == SessionState::kFlyingToTarget && first_flight == rig.states.size()) {
+      first_flight = i;
+    }
+    if (rig.states[i] == SessionState::kRevisiting) {
+      if (first_revisit == rig.states.size()) first_revisit = i;
+      last_revisit = i;
+    }
+  }
+  ASSERT_LT(first_revisit, rig.states.size());
+  EXPECT_LT(first_flight, first_revisit);
+  for (std::size_t i = first_revisit; i < rig.states.size(); ++i) {
+    EXPECT_NE(rig.states[i], SessionState::kFlyingToTarget) << "explored again after the view";
+  }
+  ASSERT_LT(last_revisit + 1, rig.states.size());
+  EXPECT_EQ(rig.states[last_revisit + 1], SessionState::kPlanningHome);
+  bool in_view = false;
+  for (int i = 0; i < rig.motion.visits; ++i) {
+    const hal::Vec3f& v = rig.motion.visited[i];
+    in_view = in_view || plan::distance(plan::Vec3f{v.x, v.y, v.z}, object) <= 2.0f;
+  }
+  EXPECT_TRUE(in_view);
+}
+
+TEST(Session, TheBudgetDoesNotCutTheLegOnTheWayHome) {
+  SessionConfig c = short_session();
+  c.waypoint_timeout_s = 10.0f;  // longer than the 2 s budget
+  Rig rig(c, true, true, true);
+  run_stuck_revisit(rig);
+  const SessionStats& s = rig.controller.stats();
+  // The leg begins once the budget is spent and lasts until its waypoint timeout.
+  EXPECT_GE(s.explore_s, c.budget_s);
+  EXPECT_GE(s.duration_s, s.explore_s + c.waypoint_timeout_s - 0.2f);
   EXPECT_TRUE(s.returned_home);
 }
 

@@ -1,6 +1,6 @@
 // revisit experiments: the thesis's exploration experiments (§4.2): three environments x
 // {no objects, static objects + dynamic gain off, dynamic objects + gain off, dynamic + gain on},
-// plus dynamic objects with Revisit's gated gain and with its revisit-first sessions (--setups
+// plus dynamic objects with Revisit's gated gain and with its revisits (--setups
 // chooses among them), one report with every heat map and the metrics side by side, checked
 // against issue 6's targets; with --seeds the whole campaign once per seed and the targets per
 // seed.
@@ -116,7 +116,7 @@ std::map<std::string, explore_port::RunNumbers> run_campaign(
     cfg.static_objects = run.static_objects;
     cfg.explorer.gain.dynamic_on = run.gain != "off";
     if (run.gain == "gated") explore_port::use_gated_dynamic_gain(&cfg.explorer.gain);
-    if (run.gain == "revisit") explore_port::use_revisit_first(&cfg.explorer);
+    if (run.gain == "revisit") explore_port::use_revisits(&cfg.explorer);
     std::string error;
     sim::WorldParseResult world = sim::load_world(run.world);
     explore_port::MissionResult result;
@@ -240,7 +240,7 @@ int run(CommandContext& context) {
 const Command& command_experiments() {
   static const Command command{"experiments",
                                "the thesis's exploration experiments (4.2): 3 environments x 4 "
-                               "setups, Revisit's gated gain and revisit-first, one report",
+                               "setups, Revisit's gated gain and revisits, one report",
                                declare, run};
   return command;
 }

@@ -23,7 +23,7 @@ void declare(FlagSet& flags) {
   flags.add_enum("dynamic-gain", "on", {"on", "off", "gated", "revisit"},
                  "the dynamic term of the information gain: thesis off/on, gated (only where "
                  "the map saw changes, once per block and session, w_beta 200), or revisit (on, "
-                 "and each session first flies to the view of the likeliest changes)");
+                 "and each session flies to the view of the likeliest changes on its way home)");
   flags.add_enum("objects", "dynamic", {"dynamic", "static"},
                  "dynamic boxes redrawn every session, or always present");
   flags.add_double("sensor-noise", 0.0, "per-point range noise, sigma / voxel size", 0.0, 100.0);
@@ -52,7 +52,7 @@ int run(CommandContext& context) {
   if (flags.is_set("dynamic-gain") || flags.get_string("config").empty()) {
     cfg.explorer.gain.dynamic_on = dynamic_gain != "off";
     if (dynamic_gain == "gated") explore_port::use_gated_dynamic_gain(&cfg.explorer.gain);
-    if (dynamic_gain == "revisit") explore_port::use_revisit_first(&cfg.explorer);
+    if (dynamic_gain == "revisit") explore_port::use_revisits(&cfg.explorer);
   }
   const std::string gain_mode = cfg.explorer.revisit.enabled    ? "revisit"
                                 : !cfg.explorer.gain.dynamic_on ? "off"

@@ -35,9 +35,8 @@ const std::vector<ExperimentSetup>& experiment_setups() {
        true, false, "on"},
       {"dynamic-gated", "dynamic objects, gated gain", "dynamic objects, gated gain (Revisit)",
        "dynamic, gated", true, false, "gated"},
-      {"dynamic-revisit", "dynamic objects, thesis gain with revisit-first sessions",
-       "dynamic objects, revisit-first (Revisit)", "dynamic, revisit-first", true, false,
-       "revisit"},
+      {"dynamic-revisit", "dynamic objects, thesis gain with revisits (Revisit)",
+       "dynamic objects, revisits (Revisit)", "dynamic, revisits", true, false, "revisit"},
   };
   return setups;
 }
@@ -125,7 +124,7 @@ std::vector<TargetCheck> check_targets(const std::vector<std::string>& envs,
       const std::string what = env + ", " +
                                (mode == "on"      ? "thesis gain"
                                 : mode == "gated" ? "gated gain"
-                                                  : "revisit-first");
+                                                  : "revisits");
       group = what;
       const double r_off = off.regions.count(g) ? off.regions.at(g) : 0.0;
       const double r_on = on.regions.count(g) ? on.regions.at(g) : 0.0;

@@ -74,7 +74,7 @@ MissionConfig default_mission_config() {
   return c;
 }
 
-void use_revisit_first(explore::ExplorerConfig* explorer) { explorer->revisit.enabled = true; }
+void use_revisits(explore::ExplorerConfig* explorer) { explorer->revisit.enabled = true; }
 
 void use_gated_dynamic_gain(explore::GainConfig* gain) {
   gain->dynamic_on = true;
@@ -172,12 +172,17 @@ std::vector<ConfigParam> config_params(MissionConfig& c) {
        "voxels (8 bytes each) of the per-replan term grid; 0 or smaller than the world: none",
        T::kUint, &e.gain.term_grid_voxels, within(0, 268435456)},
       {"revisit.enabled",
-       "each session first flies to the view of the likeliest changes, and parks at home facing "
-       "them (not in the thesis)",
+       "each session flies to the view of the likeliest changes, and parks at home facing them "
+       "(not in the thesis)",
        T::kBool, &e.revisit.enabled, kAnyBool},
       {"revisit.park_facing_changes",
        "end each session at home facing the view of the likeliest changes (else home's yaw)",
        T::kBool, &e.revisit.park_facing_changes, kAnyBool},
+      {"revisit.on_way_home",
+       "fly to the view after exploring, on the way home (false: before exploring)", T::kBool,
+       &e.revisit.on_way_home, kAnyBool},
+      {"revisit.way_home_max_detour_m", "a view on the way home adds at most this flight",
+       T::kFloat, &e.revisit.way_home_max_detour_m, above(0, 1000)},
       {"revisit.min_changes", "only voxels seen to change this often (n_fo + n_of) count", T::kUint,
        &e.revisit.min_changes, within(0, 1000)},
       {"revisit.min_transition_p", "and whose p_fo (free) or p_of (occupied) is at least this",

@@ -52,10 +52,11 @@ MissionConfig default_mission_config();
 // wβ alone mostly rewards rarely seen static space (its prior p is 1/2).
 constexpr float kGatedDynamicWeight = 200.0f;
 void use_gated_dynamic_gain(explore::GainConfig* gain);
-// Revisit's revisit-first sessions (`--dynamic-gain revisit`): the thesis gain, and each session
-// first flies to the view from which the most voxels are expected to have changed since they were
-// last seen (explore::RevisitViewFinder), when one expects at least one.
-void use_revisit_first(explore::ExplorerConfig* explorer);
+// Revisit's revisits (`--dynamic-gain revisit`): the thesis gain, and each session flies to the
+// view from which the most voxels are expected to have changed since they were last seen
+// (explore::RevisitViewFinder), when one is worth it: on the way home, or before exploring with
+// revisit.on_way_home = false.
+void use_revisits(explore::ExplorerConfig* explorer);
 
 // The values a parameter accepts: min <= v <= max, or min < v <= max when min_exclusive.
 struct ParamRange {
