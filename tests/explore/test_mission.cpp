@@ -2,6 +2,7 @@
 // controller, metrics) fly without collision and always come home.
 #include <gtest/gtest.h>
 
+#include "ports/linux/explore/experiments_report.hpp"
 #include "ports/linux/explore/mission.hpp"
 #include "ports/linux/sim/builtin_worlds.hpp"
 
@@ -52,6 +53,34 @@ TEST(Mission, GatedGainMissionHasNoCollisionAndAlwaysReturnsHome) {
   EXPECT_TRUE(c.explorer.gain.dynamic_once_per_block);
   MissionResult r;
   run_safely(c, &r);
+}
+
+TEST(Mission, RevisitMissionHasNoCollisionAndAlwaysReturnsHome) {
+  // Enough sessions for the boxes to be seen changing, so that views on the way home are flown.
+  MissionConfig c = light("four-rooms-dynamic", 12);
+  use_revisits(&c.explorer);
+  EXPECT_TRUE(c.explorer.revisit.enabled);
+  EXPECT_TRUE(c.explorer.revisit.on_way_home);
+  MissionResult r;
+  run_safely(c, &r);
+  int revisits = 0;
+  for (const SessionRecord& s : r.records) {
+    EXPECT_TRUE(s.returned_home) << s.session;
+    revisits += s.revisit_planned ? 1 : 0;
+  }
+  EXPECT_GT(revisits, 0);
+}
+
+TEST(ExperimentsReport, ARunsSessionTimeAndDistanceAreTheMeansOverItsSessions) {
+  MissionResult r;
+  r.records.resize(2);
+  r.records[0].duration_s = 40.0;
+  r.records[0].distance_m = 9.0;
+  r.records[1].duration_s = 60.0;
+  r.records[1].distance_m = 14.0;
+  const RunNumbers n = numbers_of(r);
+  EXPECT_DOUBLE_EQ(n.session_s, 50.0);
+  EXPECT_DOUBLE_EQ(n.session_m, 11.5);
 }
 
 TEST(Mission, SameSeedSameMission) {

@@ -32,6 +32,7 @@ TEST_F(CliExperiments, TheChosenSetupsRunAndTheReportChecksTheirTargets) {
   const std::string report = tmp_.read("out/report.md");
   EXPECT_NE(report.find("--setups none,dynamic-off --seed 1"), std::string::npos) << report;
   EXPECT_NE(report.find("| no objects | dynamic objects, gain off |"), std::string::npos) << report;
+  EXPECT_NE(report.find("| session s / m flown, mean | "), std::string::npos) << report;
   EXPECT_NE(report.find("| 0 collisions, 100% return home in every run | 0 collisions"),
             std::string::npos)
       << report;

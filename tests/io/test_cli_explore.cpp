@@ -54,6 +54,7 @@ TEST_F(CliExplore, MetricsJsonHoldsEveryTopLevelKeyTheIssueAsksFor) {
   EXPECT_NE(
       tmp_.read("out/report.md").find("| the same by box (median sessions, changes) | object-a "),
       std::string::npos);
+  EXPECT_NE(tmp_.read("out/report.md").find("| session, mean | "), std::string::npos);
 }
 
 TEST_F(CliExplore, ABadParameterFileStopsItWithFileAndLine) {

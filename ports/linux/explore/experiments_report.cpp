@@ -66,6 +66,9 @@ RunNumbers numbers_of(const MissionResult& r) {
   n.regions = r.regions;
   n.region_voxel_rates = r.region_voxel_rates;
   n.dynamic_region = r.dynamic_region;
+  const SessionMeans means = session_means(r.records);
+  n.session_s = means.duration_s;
+  n.session_m = means.distance_m;
   return n;
 }
 
@@ -211,6 +214,8 @@ void write_campaign_report(const std::string& dir, const CampaignReport& c,
     row("staleness mean", [](const RunNumbers& n) { return fixed(n.staleness, 4); });
     row("Brier p_fo / p_of",
         [](const RunNumbers& n) { return fixed(n.brier_fo, 3) + " / " + fixed(n.brier_of, 3); });
+    row("session s / m flown, mean",
+        [](const RunNumbers& n) { return fixed(n.session_s, 1) + " / " + fixed(n.session_m, 1); });
     row("replan ms median / p99 / max", [](const RunNumbers& n) {
       return fixed(n.replan_median) + " / " + fixed(n.replan_p99) + " / " + fixed(n.replan_max);
     });

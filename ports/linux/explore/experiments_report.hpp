@@ -31,6 +31,7 @@ struct RunNumbers {
   unsigned collisions = 0;
   double return_home = 0, latency_median = NAN, replan_median = 0, replan_p99 = 0, replan_max = 0,
          staleness = 0, brier_fo = 0, brier_of = 0;
+  double session_s = 0, session_m = 0;  // mean duration and flown distance of a session
   std::size_t latency_count = 0;
   std::map<std::string, double> regions;
   std::map<std::string, double> region_voxel_rates;

@@ -259,4 +259,20 @@ bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,
   return true;
 }
 
+SessionMeans session_means(const std::vector<SessionRecord>& records) {
+  SessionMeans m;
+  for (const SessionRecord& s : records) {
+    m.duration_s += s.duration_s;
+    m.explore_s += s.explore_s;
+    m.distance_m += s.distance_m;
+  }
+  if (!records.empty()) {
+    const double n = double(records.size());
+    m.duration_s /= n;
+    m.explore_s /= n;
+    m.distance_m /= n;
+  }
+  return m;
+}
+
 }  // namespace revisit::explore_port

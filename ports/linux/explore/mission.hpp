@@ -52,6 +52,12 @@ struct MissionResult {
   std::uint64_t term_grid_too_small = 0;
 };
 
+// Means over a mission's sessions (all 0 for none).
+struct SessionMeans {
+  double duration_s = 0, explore_s = 0, distance_m = 0;
+};
+SessionMeans session_means(const std::vector<SessionRecord>& records);
+
 // Runs cfg.sessions simulated sessions in `world` and measures them. progress(done) after each
 // session. false with a message when something cannot be set up (bad config, memory).
 bool run_mission(MissionConfig& cfg, sim::World world, MissionResult* result,

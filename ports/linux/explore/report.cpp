@@ -243,6 +243,9 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
     f << "| sessions | " << r.sessions << " |\n";
     f << "| collisions | " << r.collisions << " |\n";
     f << "| return home | " << num(100.0 * r.return_home_rate) << "% |\n";
+    const SessionMeans means = session_means(r.records);
+    f << "| session, mean | " << num(means.duration_s) << " s (" << num(means.explore_s)
+      << " s exploring), " << num(means.distance_m) << " m flown |\n";
     f << "| change-detection latency (sessions: whole sessions before the one that re-observed "
          "the box, plus the share of that session flown until it did) | median "
       << (l.count ? num(l.median) : "-") << ", p90 " << (l.count ? num(l.p90) : "-") << " over "
