@@ -12,8 +12,8 @@
 
 namespace revisit::explore {
 
-// Parameters of the view a session flies to first (Revisit's addition to the thesis planner;
-// off in the thesis configuration). Angles in radians.
+// Parameters of the view a session flies to on its way home or first (Revisit's addition to the
+// thesis planner; off in the thesis configuration). Angles in radians.
 struct RevisitConfig {
   bool enabled = false;
   // Only voxels seen to change at least this often (n_fo + n_of), with a transition probability
