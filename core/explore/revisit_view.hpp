@@ -27,7 +27,7 @@ struct RevisitConfig {
   float max_view_m = 4.0f;             // ... to this far from a changing block's centroid
   float max_distance_m = 12.0f;        // views farther than this from the start are not tried
   float lambda = 0.05f;                // a view's score is discounted by exp(-lambda * distance)
-  float min_expected_changes = 30.0f;  // a view expecting fewer changed voxels: no detour
+  float min_expected_changes = 15.0f;  // a view expecting fewer changed voxels: no detour
   // A view is flown to only when the voxels it sees changed since last seen with at least this
   // mean probability. A thing that changes with p = 1/2 per session is at 0.5 one session after
   // it was seen and at 0.75 after two: just above 0.5 it is revisited every other session, and
