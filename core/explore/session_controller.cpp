@@ -427,10 +427,9 @@ void SessionController::choose_home_yaw() {
 void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, Rng& rng) {
   if (detour_pending_) {
     detour_pending_ = false;
-    if (start_revisit(pose, now_us, rng)) {
-      detouring_ = true;
-      return;
-    }
+    detouring_ = true;  // before the first waypoint is commanded: it ends at the view's yaw
+    if (start_revisit(pose, now_us, rng)) return;
+    detouring_ = false;
   }
   const plan::Vec3f p = to_plan(pose.position);
   const plan::Vec3f home = to_plan(config_.home.position);

@@ -455,6 +455,37 @@ TEST(Session, OnTheWayHomeTheRevisitComesAfterExploring) {
   EXPECT_TRUE(in_view);
 }
 
+// A view within the home tolerance of where exploring ended is a detour of one waypoint (turn
+// to it): it ends at the view's yaw, not at the yaw the drone parks with at home.
+TEST(Session, AOneWaypointViewOnTheWayHomeIsFacedNotHomesYaw) {
+  SessionConfig c = short_session();
+  c.home.yaw_rad = -2.0f;
+  c.home_tolerance_m = 4.0f;      // candidate views lie within 2 m of the object, 1.7 m from home
+  Rig rig(c, true, false, true);  // parking off: home's yaw stays -2
+  place_changing_object(rig.gain_map, {1.2f, 1.2f, 1.2f});
+  rig.motion.stuck = true;  // exploring goes nowhere: the way home starts at home
+  static float yaw_at_view, bearing_to_object;
+  yaw_at_view = bearing_to_object = 100.0f;
+  rig.on_step = [](Rig& r) {
+    const SessionState s = r.controller.state();
+    if (s == SessionState::kPlanningHome) r.motion.stuck = false;
+    if (s == SessionState::kPlanningHome && r.saw(SessionState::kRevisiting) && r.counter++ == 0) {
+      hal::Pose p;
+      r.motion.pose(&p, nullptr);
+      yaw_at_view = p.yaw_rad;
+      bearing_to_object = std::atan2(1.2f - p.position.y, 1.2f - p.position.x);
+    }
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  ASSERT_TRUE(rig.controller.stats().revisit_reached);
+  ASSERT_EQ(rig.counter, 1);
+  float d = std::fabs(yaw_at_view - bearing_to_object);
+  if (d > 3.14159265f) d = 2.0f * 3.14159265f - d;
+  EXPECT_LE(d, 1.0f) << "yaw " << yaw_at_view << ", object at bearing " << bearing_to_object;
+  EXPECT_GT(std::fabs(yaw_at_view - c.home.yaw_rad), 0.1f);
+}
+
 TEST(Session, TheBudgetDoesNotCutTheLegOnTheWayHome) {
   SessionConfig c = short_session();
   c.waypoint_timeout_s = 10.0f;  // longer than the 2 s budget
