@@ -219,8 +219,12 @@ SessionState SessionController::step(Rng& rng) {
       hal_.motion->stop();
       push_trail(p);
       ++stats_.legs_blocked;
-      if (state_ != SessionState::kReturning) {
+      if (detouring_) {  // the view on the way home: go home from here, explore no more
         detouring_ = false;
+        choose_home_yaw();
+        home_attempts_ = 0;
+        state_ = SessionState::kPlanningHome;
+      } else if (state_ != SessionState::kReturning) {
         explorer_->abandon();
         state_ = SessionState::kExploring;
       } else {
@@ -408,7 +412,7 @@ void SessionController::start_return(const hal::Pose&, std::uint64_t now_us) {
     returning_ = true;
     stats_.explore_s = seconds(session_start_us_, now_us);
     detour_pending_ = explorer_->revisit_enabled() && explorer_->config().revisit.on_way_home;
-    choose_home_yaw();
+    if (!detour_pending_) choose_home_yaw();  // else after the view, which may change it
   }
   home_attempts_ = 0;
   state_ = SessionState::kPlanningHome;
@@ -430,6 +434,7 @@ void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, R
     detouring_ = true;  // before the first waypoint is commanded: it ends at the view's yaw
     if (start_revisit(pose, now_us, rng)) return;
     detouring_ = false;
+    choose_home_yaw();
   }
   const plan::Vec3f p = to_plan(pose.position);
   const plan::Vec3f home = to_plan(config_.home.position);

@@ -486,6 +486,41 @@ TEST(Session, AOneWaypointViewOnTheWayHomeIsFacedNotHomesYaw) {
   EXPECT_GT(std::fabs(yaw_at_view - c.home.yaw_rad), 0.1f);
 }
 
+// A scan that blocks the leg to the view on the way home ends the detour: the session goes home
+// from there and explores no more, even with budget left (exploring ended with no gain).
+TEST(Session, ABlockedLegOnTheWayHomeGoesHome) {
+  SessionConfig c = short_session();
+  c.budget_s = 1000.0f;
+  c.max_replans = 2;  // exploring ends long before the budget
+  Rig rig(c, true, true, true);
+  place_changing_object(rig.gain_map, {2.8f, 0.4f, 1.2f});
+  rig.on_step = [](Rig& r) {
+    const bool detour = r.controller.state() == SessionState::kRevisiting;
+    if (detour && r.counter++ == 0) {
+      r.motion.stuck = true;  // the leg is under way when the next scan comes
+      r.checker.block_all = true;
+    }
+    if (r.controller.stats().legs_blocked > 0 && r.checker.block_all) {
+      r.checker.block_all = false;
+      r.motion.stuck = false;
+      r.mark = static_cast<int>(r.states.size());
+    }
+  };
+  ASSERT_EQ(rig.controller.begin_session(), Status::kOk);
+  rig.run();
+  const SessionStats& s = rig.controller.stats();
+  ASSERT_EQ(s.legs_blocked, 1u);
+  ASSERT_GT(rig.mark, 0);
+  EXPECT_EQ(rig.states[rig.mark - 1], SessionState::kPlanningHome);
+  for (std::size_t i = rig.mark; i < rig.states.size(); ++i) {
+    EXPECT_NE(rig.states[i], SessionState::kFlyingToTarget) << "explored after the blocked leg";
+    EXPECT_NE(rig.states[i], SessionState::kExploring) << "explored after the blocked leg";
+  }
+  EXPECT_EQ(s.replans, 2u);
+  EXPECT_EQ(rig.controller.state(), SessionState::kDone);
+  EXPECT_TRUE(s.returned_home);
+}
+
 TEST(Session, TheBudgetDoesNotCutTheLegOnTheWayHome) {
   SessionConfig c = short_session();
   c.waypoint_timeout_s = 10.0f;  // longer than the 2 s budget
