@@ -33,6 +33,15 @@ TEST_F(CliExplore, AShortMissionWritesItsOutputsAndSummarisesThem) {
   EXPECT_NE(o.out.find(" (dynamic)"), std::string::npos) << o.out;
 }
 
+TEST_F(CliExplore, WithoutAFlagOrParameterFileTheDynamicGainIsRevisits) {
+  const CliOutcome o =
+      run_cli("explore --world four-rooms-dynamic --sessions 1 --out '" + path("out") + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  const std::string report = tmp_.read("out/report.md");
+  EXPECT_NE(report.find("dynamic objects, dynamic gain revisit"), std::string::npos) << report;
+  EXPECT_NE(report.find("--dynamic-gain revisit "), std::string::npos) << report;
+}
+
 TEST_F(CliExplore, MetricsJsonHoldsEveryTopLevelKeyTheIssueAsksFor) {
   const CliOutcome o =
       run_cli("explore --world four-rooms-dynamic --sessions 2 --out '" + path("out") + "'");

@@ -20,10 +20,11 @@ void declare(FlagSet& flags) {
                    "built-in world (empty-room, four-rooms, apartment, each also -dynamic) or a "
                    "world file");
   flags.add_int("sessions", 24, "number of sessions", 1, kMaxSessions);
-  flags.add_enum("dynamic-gain", "on", {"on", "off", "gated", "revisit"},
-                 "the dynamic term of the information gain: thesis off/on, gated (only where "
-                 "the map saw changes, once per block and session, w_beta 200), or revisit (on, "
-                 "and each session flies to the view of the likeliest changes on its way home)");
+  flags.add_enum("dynamic-gain", "revisit", {"revisit", "on", "off", "gated"},
+                 "how the planner uses what the map learnt of changes: revisit (Revisit's: the "
+                 "thesis gain, and each session flies to the view of the likeliest changes on "
+                 "its way home), the thesis's dynamic gain term on or off, or gated (the term "
+                 "only where the map saw changes, once per block and session, w_beta 200)");
   flags.add_enum("objects", "dynamic", {"dynamic", "static"},
                  "dynamic boxes redrawn every session, or always present");
   flags.add_double("sensor-noise", 0.0, "per-point range noise, sigma / voxel size", 0.0, 100.0);
