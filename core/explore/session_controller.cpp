@@ -219,11 +219,8 @@ SessionState SessionController::step(Rng& rng) {
       hal_.motion->stop();
       push_trail(p);
       ++stats_.legs_blocked;
-      if (detouring_) {  // the view on the way home: go home from here, explore no more
-        detouring_ = false;
-        choose_home_yaw();
-        home_attempts_ = 0;
-        state_ = SessionState::kPlanningHome;
+      if (detouring_) {
+        end_detour();  // home from here: exploring is over
       } else if (state_ != SessionState::kReturning) {
         explorer_->abandon();
         state_ = SessionState::kExploring;
@@ -398,10 +395,7 @@ void SessionController::follow_revisit(const hal::Pose& pose, std::uint64_t now_
   if (!reached) hal_.motion->stop();
   if (reached) stats_.revisit_reached = true;
   if (detouring_) {
-    detouring_ = false;
-    choose_home_yaw();  // what this view saw no longer needs the first look next session
-    home_attempts_ = 0;
-    state_ = SessionState::kPlanningHome;
+    end_detour();
     return;
   }
   state_ = SessionState::kExploring;  // the explorer starts a fresh tree here
@@ -426,6 +420,13 @@ void SessionController::choose_home_yaw() {
     home_yaw_ = yaw;
     stats_.parked_facing_changes = true;
   }
+}
+
+void SessionController::end_detour() {
+  detouring_ = false;
+  choose_home_yaw();  // what the view saw no longer needs the first look next session
+  home_attempts_ = 0;
+  state_ = SessionState::kPlanningHome;
 }
 
 void SessionController::plan_home(const hal::Pose& pose, std::uint64_t now_us, Rng& rng) {

@@ -146,6 +146,7 @@ class SessionController {
   void follow_revisit(const hal::Pose& pose, std::uint64_t now_us);
   void start_return(const hal::Pose& pose, std::uint64_t now_us);
   void choose_home_yaw();
+  void end_detour();  // the view on the way home is behind: plan the rest of the way home
   void command_waypoint(const hal::Pose& pose, std::uint64_t now_us);
   void finish(SessionState final_state, std::uint64_t now_us);
   void push_trail(const plan::Vec3f& p);
