@@ -270,8 +270,10 @@ int bench_main(int argc, char** argv) {
                  "trace every ray in the hashed scratch (MapConfig::local_range_m = 0)");
   flags.add_bool("no-simd", false,
                  "the dense grid's scalar loop only (MapConfig::local_simd = false)");
-  flags.add_int("simd-lanes", 0, "at most this many SIMD lanes: 4 (AVX2) or 8 (AVX-512); 0 = all",
-                0, 8);
+  flags.add_int("simd-lanes", 0,
+                "at most this many SIMD lanes: 4 (AVX2), 8 or 16 (AVX-512: one or two register "
+                "sets); 0 = all",
+                0, 16);
   flags.add_int("repeat", 1, "runs per library and workload; the median is reported", 1, 99);
   std::string error;
   bool help = false;
@@ -289,8 +291,8 @@ int bench_main(int argc, char** argv) {
   const bool local_grid = !flags.get_bool("no-local-grid");
   const bool simd = !flags.get_bool("no-simd");
   const std::uint32_t max_lanes = static_cast<std::uint32_t>(flags.get_int("simd-lanes"));
-  if (max_lanes != 0 && max_lanes != 4 && max_lanes != 8) {
-    std::fprintf(stderr, "bench-map: --simd-lanes: 0, 4 or 8, not %u\n", max_lanes);
+  if (max_lanes != 0 && max_lanes != 4 && max_lanes != 8 && max_lanes != 16) {
+    std::fprintf(stderr, "bench-map: --simd-lanes: 0, 4, 8 or 16, not %u\n", max_lanes);
     return 2;
   }
 

@@ -51,7 +51,8 @@ Layout layout_of(const MapConfig& c) {
     return l;
   }
   std::uint64_t local_blocks = 0;
-  if (c.local_simd_max_lanes != 0 && c.local_simd_max_lanes != 4 && c.local_simd_max_lanes != 8) {
+  if (c.local_simd_max_lanes != 0 && c.local_simd_max_lanes != 4 && c.local_simd_max_lanes != 8 &&
+      c.local_simd_max_lanes != 16) {
     return l;
   }
   if (c.local_range_m > 0.0f) {
@@ -193,7 +194,10 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
 #if defined(REVISIT_MAP_AVX2)
   local_simd_ = local_blocks != 0 && config.local_simd && __builtin_cpu_supports("avx2") &&
                 __builtin_cpu_supports("bmi") && __builtin_cpu_supports("bmi2");
-  local_simd_lanes_ = config.local_simd_max_lanes != 4 && __builtin_cpu_supports("avx512f") ? 8 : 4;
+  const std::uint32_t max_lanes =
+      config.local_simd_max_lanes == 0 ? 16 : config.local_simd_max_lanes;
+  local_simd_lanes_ =
+      max_lanes >= 8 && __builtin_cpu_supports("avx512f") ? static_cast<int>(max_lanes) : 4;
 #else
   local_simd_ = false;
   local_simd_lanes_ = 0;

@@ -49,11 +49,11 @@ struct MapConfig {
   // h = ceil(local_range_m / res) + 1 (W1 at 0.1 m, 6 m: 17^3 blocks, 653 KB).
   float local_range_m = 0.0f;
   // Trace the grid's rays several at a time with SIMD when the CPU has it (x86-64, GCC/Clang):
-  // eight with AVX-512, else four with AVX2; the same double operations per lane, so the same
-  // map. false = always the scalar loop.
+  // sixteen with AVX-512 (two register sets of eight), else four with AVX2; the same double
+  // operations per lane, so the same map. false = always the scalar loop.
   bool local_simd = true;
-  // At most this many lanes (4 or 8; 0 = as many as the CPU has). 8 on a CPU without AVX-512
-  // gives 4; simd_lanes() says what init chose.
+  // At most this many lanes (4, 8 or 16; 0 = as many as the CPU has). 8 or 16 on a CPU without
+  // AVX-512 gives 4; simd_lanes() says what init chose.
   std::uint32_t local_simd_max_lanes = 0;
 };
 
@@ -245,7 +245,8 @@ class DynamicMap final : public OccupancyQuery {
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);
-  void trace_local_batch8(bool finish);
+  template <int kSets>
+  void trace_local_batch512(bool finish);  // kSets AVX-512 register sets of 8 lanes
   void finish_lanes(int lanes);
   std::uint32_t take_queue();
   const LocalRay* next_ray_with_steps(std::uint32_t* next, std::uint32_t n) const;
@@ -315,7 +316,7 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;
   bool local_simd_ = false;         // the SIMD kernel is used (config and CPU)
-  int local_simd_lanes_ = 0;        // its width: 4 (AVX2) or 8 (AVX-512)
+  int local_simd_lanes_ = 0;        // its width: 4 (AVX2), 8 or 16 (AVX-512)
   bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush reads the bitmap
   LocalRay* local_rays_ = nullptr;  // kLocalBatch queued rays
   LocalLanes* local_lanes_ = nullptr;

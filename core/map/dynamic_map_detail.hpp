@@ -38,7 +38,7 @@ struct DynamicMap::LocalRay {
 };
 
 namespace detail {
-constexpr int kLaneCount = 8;  // 64-bit lanes of an AVX-512 register (AVX2 uses the first 4)
+constexpr int kLaneCount = 16;  // two AVX-512 registers of 64-bit lanes (AVX2 uses the first 4)
 }  // namespace detail
 
 // The SIMD kernel's lanes between batches of one scan (a ray keeps its lane until it is done).

@@ -117,14 +117,6 @@ void DynamicMap::finish_lanes(int lanes) {
   }
 }
 
-void DynamicMap::trace_local_batch(bool finish) {
-  if (local_simd_lanes_ == 8) {
-    trace_local_batch8(finish);
-  } else {
-    trace_local_batch4(finish);
-  }
-}
-
 // Four rays at a time, one per 64-bit lane, with VoxelRay's choice made branch-free: x where
 // tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go the same
 // way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step + kNever
@@ -255,112 +247,177 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
-// The same kernel on eight lanes with AVX-512: comparisons give lane masks, and the chosen axis's
-// t, steps left and bit index are updated under them (the same double operations per lane). The
-// lanes' steps left are counted down in a register too, and a lane whose ray ends takes the next
-// queued ray in place (masked broadcasts), so the other seven run on without a store and reload.
-__attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(bool finish) {
-  constexpr int kWidth = 8;
+namespace {
+
+// Eight rays in one set of AVX-512 registers: per lane a ray's t, dt, steps left and stride per
+// axis, its current voxel's bit index and its steps left in all.
+struct RaySet8 {
+  __m512d tx, ty, tz, dx, dy, dz;
+  __m512i lx, ly, lz, sx, sy, sz, bit, rem;
+};
+
+#define REVISIT_AVX512 __attribute__((target("avx512f,bmi,bmi2"), always_inline)) inline
+
+// Lanes and Ray are DynamicMap's LocalLanes and LocalRay (deduced: they are private types).
+template <class Lanes>
+REVISIT_AVX512 void load_set(RaySet8& s, const Lanes& L, int first) {
+  s.tx = _mm512_loadu_pd(L.t[0] + first);
+  s.ty = _mm512_loadu_pd(L.t[1] + first);
+  s.tz = _mm512_loadu_pd(L.t[2] + first);
+  s.dx = _mm512_loadu_pd(L.dt[0] + first);
+  s.dy = _mm512_loadu_pd(L.dt[1] + first);
+  s.dz = _mm512_loadu_pd(L.dt[2] + first);
+  s.lx = _mm512_loadu_si512(L.left[0] + first);
+  s.ly = _mm512_loadu_si512(L.left[1] + first);
+  s.lz = _mm512_loadu_si512(L.left[2] + first);
+  s.sx = _mm512_loadu_si512(L.stride[0] + first);
+  s.sy = _mm512_loadu_si512(L.stride[1] + first);
+  s.sz = _mm512_loadu_si512(L.stride[2] + first);
+  s.bit = _mm512_loadu_si512(L.bit + first);
+  s.rem = _mm512_loadu_si512(L.rem + first);
+}
+
+template <class Lanes>
+REVISIT_AVX512 void store_set(const RaySet8& s, Lanes& L, int first) {
+  _mm512_storeu_pd(L.t[0] + first, s.tx);
+  _mm512_storeu_pd(L.t[1] + first, s.ty);
+  _mm512_storeu_pd(L.t[2] + first, s.tz);
+  _mm512_storeu_pd(L.dt[0] + first, s.dx);
+  _mm512_storeu_pd(L.dt[1] + first, s.dy);
+  _mm512_storeu_pd(L.dt[2] + first, s.dz);
+  _mm512_storeu_si512(L.left[0] + first, s.lx);
+  _mm512_storeu_si512(L.left[1] + first, s.ly);
+  _mm512_storeu_si512(L.left[2] + first, s.lz);
+  _mm512_storeu_si512(L.stride[0] + first, s.sx);
+  _mm512_storeu_si512(L.stride[1] + first, s.sy);
+  _mm512_storeu_si512(L.stride[2] + first, s.sz);
+  _mm512_storeu_si512(L.bit + first, s.bit);
+  _mm512_storeu_si512(L.rem + first, s.rem);
+}
+
+// The lanes without a ray (steps left 0).
+REVISIT_AVX512 unsigned idle_lanes(const RaySet8& s) {
+  return _mm512_testn_epi64_mask(s.rem, s.rem);
+}
+
+// The lanes in k take ray r, starting at the origin voxel (masked broadcasts).
+template <class Ray>
+REVISIT_AVX512 void give_ray(RaySet8& s, __mmask8 k, const Ray& r, long long origin_bit) {
+  s.tx = _mm512_mask_broadcastsd_pd(s.tx, k, _mm_load_sd(&r.t[0]));
+  s.ty = _mm512_mask_broadcastsd_pd(s.ty, k, _mm_load_sd(&r.t[1]));
+  s.tz = _mm512_mask_broadcastsd_pd(s.tz, k, _mm_load_sd(&r.t[2]));
+  s.dx = _mm512_mask_broadcastsd_pd(s.dx, k, _mm_load_sd(&r.dt[0]));
+  s.dy = _mm512_mask_broadcastsd_pd(s.dy, k, _mm_load_sd(&r.dt[1]));
+  s.dz = _mm512_mask_broadcastsd_pd(s.dz, k, _mm_load_sd(&r.dt[2]));
+  s.lx = _mm512_mask_set1_epi64(s.lx, k, r.left[0]);
+  s.ly = _mm512_mask_set1_epi64(s.ly, k, r.left[1]);
+  s.lz = _mm512_mask_set1_epi64(s.lz, k, r.left[2]);
+  s.sx = _mm512_mask_set1_epi64(s.sx, k, r.stride[0]);
+  s.sy = _mm512_mask_set1_epi64(s.sy, k, r.stride[1]);
+  s.sz = _mm512_mask_set1_epi64(s.sz, k, r.stride[2]);
+  s.bit = _mm512_mask_set1_epi64(s.bit, k, origin_bit);
+  s.rem = _mm512_mask_set1_epi64(s.rem, k, r.total);
+}
+
+// One step of every lane: mark the current voxel in the linear miss bitmap, then VoxelRay's
+// choice, branch-free (see trace_local_batch4), under lane masks.
+REVISIT_AVX512 void step_set(RaySet8& s, std::uint64_t* lin) {
+  const __m512d never = _mm512_set1_pd(VoxelRay::kNever);
+  const __m512i one = _mm512_set1_epi64(1);
+  alignas(64) std::int64_t word[8];
+  alignas(64) std::uint64_t mask[8];
+  _mm512_store_si512(word, _mm512_srli_epi64(s.bit, 6));
+  _mm512_store_si512(mask, _mm512_sllv_epi64(one, _mm512_and_si512(s.bit, _mm512_set1_epi64(63))));
+  // Read back as scalars: GCC otherwise turns the loads into lane extractions, two or three
+  // instructions each (W1-small: +3 % with eight lanes, +6 % with four).
+  asm volatile("" : : "r"(word), "r"(mask) : "memory");
+  for (int l = 0; l < 8; ++l) lin[word[l]] |= mask[l];
+  const __mmask8 c1 = _mm512_cmp_pd_mask(s.tx, s.ty, _CMP_LT_OQ);
+  const __mmask8 c2 = _mm512_cmp_pd_mask(s.tx, s.tz, _CMP_LT_OQ);
+  const __mmask8 c3 = _mm512_cmp_pd_mask(s.ty, s.tz, _CMP_LT_OQ);
+  const __mmask8 mx = static_cast<__mmask8>(c1 & c2);
+  const __mmask8 my = static_cast<__mmask8>(~mx & c3);
+  const __mmask8 mz = static_cast<__mmask8>(~(mx | c3));
+  s.bit = _mm512_add_epi64(
+      s.bit, _mm512_mask_blend_epi64(mx, _mm512_mask_blend_epi64(my, s.sz, s.sy), s.sx));
+  // The axis's last step (left == 1) adds kNever: t + 1e300 rounds to exactly 1e300.
+  const __m512d ddx = _mm512_mask_mov_pd(s.dx, _mm512_cmpeq_epi64_mask(s.lx, one), never);
+  const __m512d ddy = _mm512_mask_mov_pd(s.dy, _mm512_cmpeq_epi64_mask(s.ly, one), never);
+  const __m512d ddz = _mm512_mask_mov_pd(s.dz, _mm512_cmpeq_epi64_mask(s.lz, one), never);
+  s.lx = _mm512_mask_sub_epi64(s.lx, mx, s.lx, one);
+  s.ly = _mm512_mask_sub_epi64(s.ly, my, s.ly, one);
+  s.lz = _mm512_mask_sub_epi64(s.lz, mz, s.lz, one);
+  s.tx = _mm512_mask_add_pd(s.tx, mx, s.tx, ddx);
+  s.ty = _mm512_mask_add_pd(s.ty, my, s.ty, ddy);
+  s.tz = _mm512_mask_add_pd(s.tz, mz, s.tz, ddz);
+  s.rem = _mm512_sub_epi64(s.rem, one);
+}
+
+#undef REVISIT_AVX512
+
+}  // namespace
+
+// The same kernel with AVX-512 on kSets sets of eight lanes (8 or 16 rays): comparisons give
+// lane masks, and the chosen axis's t, steps left and bit index are updated under them (the same
+// double operations per lane). Two sets step in turn, so each set's compare-mask-add chain runs
+// while the other's marks are stored (W1 at 0.05 m +10 % over one set). A lane whose ray ends
+// takes the next queued ray in place (masked broadcasts), so the others run on without a store
+// and reload. (Loops, not lambdas: a lambda would not get this function's target.)
+template <int kSets>
+__attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch512(bool finish) {
+  static_assert(kSets == 1 || kSets == 2, "one or two register sets");
+  static_assert(8 * kSets <= kLaneCount, "the lanes' arrays hold every lane");
   const std::uint32_t n = take_queue();
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
-  const __m512d never = _mm512_set1_pd(VoxelRay::kNever);
-  const __m512i one = _mm512_set1_epi64(1);
-  const __m512i zero = _mm512_setzero_si512();
-  const __m512i low6 = _mm512_set1_epi64(63);
   std::uint64_t* const lin = local_masks_;
-  __m512d tx = _mm512_load_pd(L.t[0]);
-  __m512d ty = _mm512_load_pd(L.t[1]);
-  __m512d tz = _mm512_load_pd(L.t[2]);
-  __m512d dx = _mm512_load_pd(L.dt[0]);
-  __m512d dy = _mm512_load_pd(L.dt[1]);
-  __m512d dz = _mm512_load_pd(L.dt[2]);
-  __m512i lx = _mm512_load_si512(L.left[0]);
-  __m512i ly = _mm512_load_si512(L.left[1]);
-  __m512i lz = _mm512_load_si512(L.left[2]);
-  __m512i sx = _mm512_load_si512(L.stride[0]);
-  __m512i sy = _mm512_load_si512(L.stride[1]);
-  __m512i sz = _mm512_load_si512(L.stride[2]);
-  __m512i bit = _mm512_load_si512(L.bit);
-  __m512i rem = _mm512_load_si512(L.rem);
-  // Lanes without a ray (steps left 0) take the next queued rays with steps; the walk runs while
-  // every lane has one. (A loop, not a lambda: a lambda would not get this function's target.)
-  unsigned idle = _mm512_cmpeq_epi64_mask(rem, zero);
+  // Two named sets, not an array: GCC keeps them in registers only so.
+  RaySet8 s0, s1;
+  load_set(s0, L, 0);
+  if constexpr (kSets == 2) load_set(s1, L, 8);
+  unsigned idle = idle_lanes(s0);
+  if constexpr (kSets == 2) idle |= idle_lanes(s1) << 8;
   for (;;) {
+    // Idle lanes take the next queued rays with steps; the walk runs while every lane has one.
     while (idle != 0) {
       const LocalRay* const ray = next_ray_with_steps(&next, n);
       if (ray == nullptr) break;
-      const LocalRay& r = *ray;
-      const __mmask8 k = static_cast<__mmask8>(idle & (0u - idle));
-      tx = _mm512_mask_broadcastsd_pd(tx, k, _mm_load_sd(&r.t[0]));
-      ty = _mm512_mask_broadcastsd_pd(ty, k, _mm_load_sd(&r.t[1]));
-      tz = _mm512_mask_broadcastsd_pd(tz, k, _mm_load_sd(&r.t[2]));
-      dx = _mm512_mask_broadcastsd_pd(dx, k, _mm_load_sd(&r.dt[0]));
-      dy = _mm512_mask_broadcastsd_pd(dy, k, _mm_load_sd(&r.dt[1]));
-      dz = _mm512_mask_broadcastsd_pd(dz, k, _mm_load_sd(&r.dt[2]));
-      lx = _mm512_mask_set1_epi64(lx, k, r.left[0]);
-      ly = _mm512_mask_set1_epi64(ly, k, r.left[1]);
-      lz = _mm512_mask_set1_epi64(lz, k, r.left[2]);
-      sx = _mm512_mask_set1_epi64(sx, k, r.stride[0]);
-      sy = _mm512_mask_set1_epi64(sy, k, r.stride[1]);
-      sz = _mm512_mask_set1_epi64(sz, k, r.stride[2]);
-      bit = _mm512_mask_set1_epi64(bit, k, origin_bit);
-      rem = _mm512_mask_set1_epi64(rem, k, r.total);
+      const unsigned lowest = idle & (0u - idle);
+      if (kSets == 1 || (lowest & 0xFFu) != 0) {
+        give_ray(s0, static_cast<__mmask8>(lowest), *ray, origin_bit);
+      } else if constexpr (kSets == 2) {
+        give_ray(s1, static_cast<__mmask8>(lowest >> 8), *ray, origin_bit);
+      }
       idle &= idle - 1u;
     }
     if (idle != 0) break;  // the queue is empty
     do {
-      alignas(64) std::int64_t word[kWidth];
-      alignas(64) std::uint64_t mask[kWidth];
-      _mm512_store_si512(word, _mm512_srli_epi64(bit, 6));
-      _mm512_store_si512(mask, _mm512_sllv_epi64(one, _mm512_and_si512(bit, low6)));
-      // Read back as scalars: GCC otherwise turns the loads into lane extractions, two or three
-      // instructions each (W1-small: +3 % with eight lanes, +6 % with four).
-      asm volatile("" : : "r"(word), "r"(mask) : "memory");
-      for (int l = 0; l < kWidth; ++l) {
-        lin[word[l]] |= mask[l];
+      step_set(s0, lin);
+      idle = idle_lanes(s0);
+      if constexpr (kSets == 2) {
+        step_set(s1, lin);
+        idle |= idle_lanes(s1) << 8;
       }
-      const __mmask8 c1 = _mm512_cmp_pd_mask(tx, ty, _CMP_LT_OQ);
-      const __mmask8 c2 = _mm512_cmp_pd_mask(tx, tz, _CMP_LT_OQ);
-      const __mmask8 c3 = _mm512_cmp_pd_mask(ty, tz, _CMP_LT_OQ);
-      const __mmask8 mx = static_cast<__mmask8>(c1 & c2);
-      const __mmask8 my = static_cast<__mmask8>(~mx & c3);
-      const __mmask8 mz = static_cast<__mmask8>(~(mx | c3));
-      const __m512i stride = _mm512_mask_blend_epi64(mx, _mm512_mask_blend_epi64(my, sz, sy), sx);
-      bit = _mm512_add_epi64(bit, stride);
-      const __m512d ddx = _mm512_mask_mov_pd(dx, _mm512_cmpeq_epi64_mask(lx, one), never);
-      const __m512d ddy = _mm512_mask_mov_pd(dy, _mm512_cmpeq_epi64_mask(ly, one), never);
-      const __m512d ddz = _mm512_mask_mov_pd(dz, _mm512_cmpeq_epi64_mask(lz, one), never);
-      lx = _mm512_mask_sub_epi64(lx, mx, lx, one);
-      ly = _mm512_mask_sub_epi64(ly, my, ly, one);
-      lz = _mm512_mask_sub_epi64(lz, mz, lz, one);
-      tx = _mm512_mask_add_pd(tx, mx, tx, ddx);
-      ty = _mm512_mask_add_pd(ty, my, ty, ddy);
-      tz = _mm512_mask_add_pd(tz, mz, tz, ddz);
-      rem = _mm512_sub_epi64(rem, one);
-      idle = _mm512_cmpeq_epi64_mask(rem, zero);
     } while (idle == 0);
   }
-  _mm512_store_pd(L.t[0], tx);
-  _mm512_store_pd(L.t[1], ty);
-  _mm512_store_pd(L.t[2], tz);
-  _mm512_store_pd(L.dt[0], dx);
-  _mm512_store_pd(L.dt[1], dy);
-  _mm512_store_pd(L.dt[2], dz);
-  _mm512_store_si512(L.left[0], lx);
-  _mm512_store_si512(L.left[1], ly);
-  _mm512_store_si512(L.left[2], lz);
-  _mm512_store_si512(L.stride[0], sx);
-  _mm512_store_si512(L.stride[1], sy);
-  _mm512_store_si512(L.stride[2], sz);
-  _mm512_store_si512(L.bit, bit);
-  _mm512_store_si512(L.rem, rem);
-  if (finish) finish_lanes(kWidth);
+  store_set(s0, L, 0);
+  if constexpr (kSets == 2) store_set(s1, L, 8);
+  if (finish) finish_lanes(8 * kSets);
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
+
+void DynamicMap::trace_local_batch(bool finish) {
+  if (local_simd_lanes_ == 16) {
+    trace_local_batch512<2>(finish);
+  } else if (local_simd_lanes_ == 8) {
+    trace_local_batch512<1>(finish);
+  } else {
+    trace_local_batch4(finish);
+  }
+}
 #else
 void DynamicMap::trace_local_batch(bool /*finish*/) {
   const std::uint32_t n = local_queued_;

@@ -109,9 +109,9 @@ TEST(LocalGrid, SimdAndScalarKernelsGiveIdenticalMapsOnLongRays) {
   run_scans({&scalar, &simd}, 0.05f, 3.0f, 3.5f, 78);
 }
 
-// The four-lane (AVX2) and eight-lane (AVX-512) kernels against the scalar loop, each where the
-// CPU has it: long rays, and scans of a few rays (fewer rays than lanes, lanes idle between
-// batches and at the end of the scan).
+// The four-lane (AVX2), eight- and sixteen-lane (AVX-512) kernels against the scalar loop, each
+// where the CPU has it: long rays, and scans of a few rays (fewer rays than lanes, lanes idle
+// between batches and at the end of the scan).
 void expect_kernel_matches_scalar(std::uint32_t lanes) {
   MapConfig c = grid_config(3.0f, 0.05f, false);
   c.block_capacity = 1 << 14;
@@ -155,7 +155,9 @@ TEST(LocalGrid, FourLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_sc
 
 TEST(LocalGrid, EightLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_scalar(8); }
 
-TEST(LocalGrid, LaneCountsOtherThanFourOrEightAreRejected) {
+TEST(LocalGrid, SixteenLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_scalar(16); }
+
+TEST(LocalGrid, LaneCountsOtherThanFourEightOrSixteenAreRejected) {
   MapConfig c = grid_config(3.0f);
   c.local_simd_max_lanes = 6;
   EXPECT_EQ(DynamicMap::required_bytes(c), 0u);
@@ -313,8 +315,8 @@ TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap dense(grid_config(2.0f));
   // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, the
   // flush's row of 7 blocks' miss words (448 bytes), and the SIMD kernel's queue of 64 rays of
-  // 104 bytes and its 8 lanes (896 bytes, the first 4 for AVX2).
-  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 896u;
+  // 104 bytes and its 16 lanes (1,792 bytes: two AVX-512 registers' worth, the first 4 for AVX2).
+  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 1792u;
   EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
