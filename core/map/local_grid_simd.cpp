@@ -250,7 +250,9 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
 namespace {
 
 // Eight rays in one set of AVX-512 registers: per lane a ray's t, dt, steps left and stride per
-// axis, its current voxel's bit index and its steps left in all.
+// axis, its current voxel's bit index and its steps left in all. Named fields, not per-axis
+// arrays, and so the loads and stores below spelt out: GCC keeps arrays of vectors in memory
+// (two sets as an array: 9.4 against 16.5 Mpts/s on W1 at 0.1 m).
 struct RaySet8 {
   __m512d tx, ty, tz, dx, dy, dz;
   __m512i lx, ly, lz, sx, sy, sz, bit, rem;
