@@ -202,10 +202,8 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       const __m256i ix = _mm256_castpd_si256(mx);
       const __m256i iy = _mm256_castpd_si256(my);
       const __m256i iz = _mm256_castpd_si256(mz);
-      // One axis is chosen per lane, so the three masked strides add up to that axis's stride.
-      bit = _mm256_add_epi64(
-          bit, _mm256_or_si256(_mm256_or_si256(_mm256_and_si256(ix, sx), _mm256_and_si256(iy, sy)),
-                               _mm256_and_si256(iz, sz)));
+      // The chosen axis's stride: x where mx, else y where my, else z.
+      bit = _mm256_add_epi64(bit, _mm256_blendv_epi8(_mm256_blendv_epi8(sz, sy, iy), sx, ix));
       // The axis's last step (left == 1) adds kNever: t + 1e300 rounds to exactly 1e300.
       const __m256d ddx =
           _mm256_blendv_pd(dx, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(lx, one)));
