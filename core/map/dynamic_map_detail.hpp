@@ -45,7 +45,6 @@ constexpr int kLaneCount = 16;  // two AVX-512 registers of 64-bit lanes (AVX2 u
 struct DynamicMap::LocalLanes {
   double t[3][detail::kLaneCount];
   double dt[3][detail::kLaneCount];
-  std::int64_t left[3][detail::kLaneCount];
   std::int64_t stride[3][detail::kLaneCount];
   std::int64_t bit[detail::kLaneCount];  // the current voxel's bit index in the miss bitmap
   std::int64_t rem[detail::kLaneCount];  // steps left (0: no ray in the lane)
@@ -56,7 +55,23 @@ namespace detail {
 constexpr std::uint32_t kLocalBatch = 64;
 constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr int kLanes = kLaneCount;
-constexpr std::size_t kLocalLanesBytes = 14 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
+constexpr std::size_t kLocalLanesBytes = 11 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
+// A ray whose end lies closer than this (in voxels) to the next crossing of one of its axes is
+// traced by the exact scalar walk, not the SIMD kernels (which stop no axis at kNever). Float
+// input puts ends exactly on crossings (a floor at z = 0) or at least ~1e-7 voxels from them.
+constexpr double kEndClearance = 1e-6;
+
+// Whether the end b (in voxels, in voxel kb, from voxel ka) keeps kEndClearance from the crossing
+// after it on every axis the ray moves along.
+inline bool end_clear_of_crossings(const double b[3], const std::int32_t ka[3],
+                                   const std::int32_t kb[3]) {
+  for (int i = 0; i < 3; ++i) {
+    const double k = static_cast<double>(kb[i]);
+    if (kb[i] > ka[i] && k + 1.0 - b[i] < kEndClearance) return false;
+    if (kb[i] < ka[i] && b[i] - k < kEndClearance) return false;
+  }
+  return true;
+}
 constexpr std::uint32_t kNone = BlockIndex::kNone;
 
 inline std::uint64_t rotl(std::uint64_t v, unsigned r) {

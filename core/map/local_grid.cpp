@@ -166,6 +166,7 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
     }
     r.total += r.left[i];
   }
+  if (!end_clear_of_crossings(b, ka, kb)) trace_local_resume(r, local_origin_bit());  // total -> 0
   commit_local_ray(kb, hit_end);
 }
 

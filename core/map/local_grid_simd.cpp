@@ -26,7 +26,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
       _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
   const __m128 direct = _mm_and_ps(_mm_cmp_ps(dist, _mm_setzero_ps(), _CMP_GT_OQ),
                                    _mm_cmp_ps(dist, _mm_set1_ps(limit), _CMP_LE_OQ));
-  const unsigned lanes = static_cast<unsigned>(_mm_movemask_ps(direct));
+  unsigned lanes = static_cast<unsigned>(_mm_movemask_ps(direct));
   if (lanes == 0) return 0;
   const float* const p[3] = {px, py, pz};
   const std::int64_t g = local_edge_;
@@ -36,6 +36,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
   alignas(16) std::int32_t kb[3][4];
   const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256d neg_zero = _mm256_set1_pd(-0.0);
+  __m256d clear = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (int i = 0; i < 3; ++i) {
     const __m256d b = _mm256_mul_pd(_mm256_cvtps_pd(_mm_load_ps(p[i])), _mm256_set1_pd(inv_res_));
     const __m128i k = _mm256_cvttpd_epi32(_mm256_floor_pd(b));
@@ -63,7 +64,18 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
         _mm256_or_pd(_mm256_and_pd(posd, inv), _mm256_and_pd(negd, _mm256_xor_pd(inv, neg_zero)));
     _mm256_store_pd(dt[i], dt_i);
     _mm256_store_pd(t[i], _mm256_blendv_pd(_mm256_blendv_pd(never, down, negd), up, posd));
+    // The end's clearance from the crossing after it on this axis (kernels: why it matters).
+    const __m256d fb = _mm256_floor_pd(b);
+    const __m256d m = _mm256_set1_pd(kEndClearance);
+    const __m256d up_clear =
+        _mm256_cmp_pd(_mm256_sub_pd(_mm256_add_pd(fb, _mm256_set1_pd(1.0)), b), m, _CMP_GE_OQ);
+    const __m256d down_clear = _mm256_cmp_pd(_mm256_sub_pd(b, fb), m, _CMP_GE_OQ);
+    const __m256d still = _mm256_castsi256_pd(_mm256_cmpeq_epi64(diff, _mm256_setzero_si256()));
+    clear =
+        _mm256_and_pd(clear, _mm256_or_pd(still, _mm256_or_pd(_mm256_and_pd(posd, up_clear),
+                                                              _mm256_and_pd(negd, down_clear))));
   }
+  lanes &= static_cast<unsigned>(_mm256_movemask_pd(clear));
   for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
     const int l = __builtin_ctz(rest);
     LocalRay& r = local_rays_[local_queued_];
@@ -108,7 +120,7 @@ void DynamicMap::finish_lanes(int lanes) {
     for (int i = 0; i < 3; ++i) {
       r.t[i] = L.t[i][l];
       r.dt[i] = L.dt[i][l];
-      r.left[i] = L.left[i][l];
+      r.left[i] = L.rem[l] + 1;  // no kNever: the kernels' stepping, exact for clear ends
       r.stride[i] = L.stride[i][l];
     }
     r.total = L.rem[l];
@@ -119,19 +131,22 @@ void DynamicMap::finish_lanes(int lanes) {
 
 // Four rays at a time, one per 64-bit lane, with VoxelRay's choice made branch-free: x where
 // tx < ty and tx < tz, else y where ty < tz, else z (the same comparisons, so ties go the same
-// way); the chosen t gets + dt (the others + 0.0, exact), and on an axis's last step + kNever
-// instead, which leaves exactly kNever as VoxelRay's exhausted axis. The branch-free choice is
-// what pays: the scalar loop's time is in mispredicted axis choices. Steps left are counted down
-// in a register, and a lane whose ray ends takes the next queued ray in place (a broadcast
-// blended into that lane), so the other lanes run on without a store and reload. Lanes keep
-// their rays across batches; `finish` (end of the scan) completes the last ones one by one.
+// way); the chosen t gets + dt (the others + 0.0, exact). Unlike VoxelRay, an axis whose steps
+// are done is not parked at kNever: its next crossing lies beyond the ray's end, at least
+// kEndClearance / |d| later in t than any crossing still to come (queue_local hands rays whose end
+// is closer to a crossing to the exact scalar walk), and the doubles' rounding over a ray is
+// below 1e-12, so it is never the smallest before the steps run out. That spares per-axis step
+// counts (W1-small: 626 instead of 783 instructions per point under callgrind). The branch-free
+// choice is what pays: the scalar loop's time is in mispredicted axis choices. Steps left are
+// counted down in a register, and a lane whose ray ends takes the next queued ray in place (a
+// broadcast blended into that lane), so the other lanes run on without a store and reload. Lanes
+// keep their rays across batches; `finish` (end of the scan) completes the last ones one by one.
 __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(bool finish) {
   constexpr int kWidth = 4;
   const std::uint32_t n = take_queue();
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
-  const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256i one = _mm256_set1_epi64x(1);
   const __m256i zero = _mm256_setzero_si256();
   const __m256i low6 = _mm256_set1_epi64x(63);
@@ -142,9 +157,6 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
   __m256d dx = _mm256_load_pd(L.dt[0]);
   __m256d dy = _mm256_load_pd(L.dt[1]);
   __m256d dz = _mm256_load_pd(L.dt[2]);
-  __m256i lx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[0]));
-  __m256i ly = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[1]));
-  __m256i lz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.left[2]));
   __m256i sx = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[0]));
   __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[1]));
   __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[2]));
@@ -168,9 +180,6 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       dx = _mm256_blendv_pd(dx, _mm256_broadcast_sd(&r.dt[0]), laned);
       dy = _mm256_blendv_pd(dy, _mm256_broadcast_sd(&r.dt[1]), laned);
       dz = _mm256_blendv_pd(dz, _mm256_broadcast_sd(&r.dt[2]), laned);
-      lx = _mm256_blendv_epi8(lx, _mm256_set1_epi64x(r.left[0]), lane);
-      ly = _mm256_blendv_epi8(ly, _mm256_set1_epi64x(r.left[1]), lane);
-      lz = _mm256_blendv_epi8(lz, _mm256_set1_epi64x(r.left[2]), lane);
       sx = _mm256_blendv_epi8(sx, _mm256_set1_epi64x(r.stride[0]), lane);
       sy = _mm256_blendv_epi8(sy, _mm256_set1_epi64x(r.stride[1]), lane);
       sz = _mm256_blendv_epi8(sz, _mm256_set1_epi64x(r.stride[2]), lane);
@@ -197,26 +206,14 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       const __m256d c3 = _mm256_cmp_pd(ty, tz, _CMP_LT_OQ);
       const __m256d mx = _mm256_and_pd(c1, c2);
       const __m256d my = _mm256_andnot_pd(mx, c3);
-      const __m256d mz =
-          _mm256_xor_pd(_mm256_or_pd(mx, c3), _mm256_castsi256_pd(_mm256_set1_epi64x(-1)));
+      const __m256d not_z = _mm256_or_pd(mx, c3);  // z where neither x nor y
       const __m256i ix = _mm256_castpd_si256(mx);
       const __m256i iy = _mm256_castpd_si256(my);
-      const __m256i iz = _mm256_castpd_si256(mz);
       // The chosen axis's stride: x where mx, else y where my, else z.
       bit = _mm256_add_epi64(bit, _mm256_blendv_epi8(_mm256_blendv_epi8(sz, sy, iy), sx, ix));
-      // The axis's last step (left == 1) adds kNever: t + 1e300 rounds to exactly 1e300.
-      const __m256d ddx =
-          _mm256_blendv_pd(dx, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(lx, one)));
-      const __m256d ddy =
-          _mm256_blendv_pd(dy, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(ly, one)));
-      const __m256d ddz =
-          _mm256_blendv_pd(dz, never, _mm256_castsi256_pd(_mm256_cmpeq_epi64(lz, one)));
-      lx = _mm256_add_epi64(lx, ix);  // the mask is -1 where chosen
-      ly = _mm256_add_epi64(ly, iy);
-      lz = _mm256_add_epi64(lz, iz);
-      tx = _mm256_add_pd(tx, _mm256_and_pd(mx, ddx));
-      ty = _mm256_add_pd(ty, _mm256_and_pd(my, ddy));
-      tz = _mm256_add_pd(tz, _mm256_and_pd(mz, ddz));
+      tx = _mm256_add_pd(tx, _mm256_and_pd(mx, dx));
+      ty = _mm256_add_pd(ty, _mm256_and_pd(my, dy));
+      tz = _mm256_add_pd(tz, _mm256_andnot_pd(not_z, dz));
       rem = _mm256_sub_epi64(rem, one);
       idle = static_cast<unsigned>(
           _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(rem, zero))));
@@ -228,9 +225,6 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
   _mm256_store_pd(L.dt[0], dx);
   _mm256_store_pd(L.dt[1], dy);
   _mm256_store_pd(L.dt[2], dz);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[0]), lx);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[1]), ly);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(L.left[2]), lz);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[0]), sx);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[1]), sy);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[2]), sz);
@@ -247,13 +241,13 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
 #endif
 namespace {
 
-// Eight rays in one set of AVX-512 registers: per lane a ray's t, dt, steps left and stride per
-// axis, its current voxel's bit index and its steps left in all. Named fields, not per-axis
+// Eight rays in one set of AVX-512 registers: per lane a ray's t, dt and stride per axis, its
+// current voxel's bit index and its steps left. Named fields, not per-axis
 // arrays, and so the loads and stores below spelt out: GCC keeps arrays of vectors in memory
 // (two sets as an array: 9.4 against 16.5 Mpts/s on W1 at 0.1 m).
 struct RaySet8 {
   __m512d tx, ty, tz, dx, dy, dz;
-  __m512i lx, ly, lz, sx, sy, sz, bit, rem;
+  __m512i sx, sy, sz, bit, rem;
 };
 
 #define REVISIT_AVX512 __attribute__((target("avx512f,bmi,bmi2"), always_inline)) inline
@@ -267,9 +261,6 @@ REVISIT_AVX512 void load_set(RaySet8& s, const Lanes& L, int first) {
   s.dx = _mm512_loadu_pd(L.dt[0] + first);
   s.dy = _mm512_loadu_pd(L.dt[1] + first);
   s.dz = _mm512_loadu_pd(L.dt[2] + first);
-  s.lx = _mm512_loadu_si512(L.left[0] + first);
-  s.ly = _mm512_loadu_si512(L.left[1] + first);
-  s.lz = _mm512_loadu_si512(L.left[2] + first);
   s.sx = _mm512_loadu_si512(L.stride[0] + first);
   s.sy = _mm512_loadu_si512(L.stride[1] + first);
   s.sz = _mm512_loadu_si512(L.stride[2] + first);
@@ -285,9 +276,6 @@ REVISIT_AVX512 void store_set(const RaySet8& s, Lanes& L, int first) {
   _mm512_storeu_pd(L.dt[0] + first, s.dx);
   _mm512_storeu_pd(L.dt[1] + first, s.dy);
   _mm512_storeu_pd(L.dt[2] + first, s.dz);
-  _mm512_storeu_si512(L.left[0] + first, s.lx);
-  _mm512_storeu_si512(L.left[1] + first, s.ly);
-  _mm512_storeu_si512(L.left[2] + first, s.lz);
   _mm512_storeu_si512(L.stride[0] + first, s.sx);
   _mm512_storeu_si512(L.stride[1] + first, s.sy);
   _mm512_storeu_si512(L.stride[2] + first, s.sz);
@@ -309,9 +297,6 @@ REVISIT_AVX512 void give_ray(RaySet8& s, __mmask8 k, const Ray& r, long long ori
   s.dx = _mm512_mask_broadcastsd_pd(s.dx, k, _mm_load_sd(&r.dt[0]));
   s.dy = _mm512_mask_broadcastsd_pd(s.dy, k, _mm_load_sd(&r.dt[1]));
   s.dz = _mm512_mask_broadcastsd_pd(s.dz, k, _mm_load_sd(&r.dt[2]));
-  s.lx = _mm512_mask_set1_epi64(s.lx, k, r.left[0]);
-  s.ly = _mm512_mask_set1_epi64(s.ly, k, r.left[1]);
-  s.lz = _mm512_mask_set1_epi64(s.lz, k, r.left[2]);
   s.sx = _mm512_mask_set1_epi64(s.sx, k, r.stride[0]);
   s.sy = _mm512_mask_set1_epi64(s.sy, k, r.stride[1]);
   s.sz = _mm512_mask_set1_epi64(s.sz, k, r.stride[2]);
@@ -322,7 +307,6 @@ REVISIT_AVX512 void give_ray(RaySet8& s, __mmask8 k, const Ray& r, long long ori
 // One step of every lane: mark the current voxel in the linear miss bitmap, then VoxelRay's
 // choice, branch-free (see trace_local_batch4), under lane masks.
 REVISIT_AVX512 void step_set(RaySet8& s, std::uint64_t* lin) {
-  const __m512d never = _mm512_set1_pd(VoxelRay::kNever);
   const __m512i one = _mm512_set1_epi64(1);
   alignas(64) std::int64_t word[8];
   alignas(64) std::uint64_t mask[8];
@@ -340,16 +324,9 @@ REVISIT_AVX512 void step_set(RaySet8& s, std::uint64_t* lin) {
   const __mmask8 mz = static_cast<__mmask8>(~(mx | c3));
   s.bit = _mm512_add_epi64(
       s.bit, _mm512_mask_blend_epi64(mx, _mm512_mask_blend_epi64(my, s.sz, s.sy), s.sx));
-  // The axis's last step (left == 1) adds kNever: t + 1e300 rounds to exactly 1e300.
-  const __m512d ddx = _mm512_mask_mov_pd(s.dx, _mm512_cmpeq_epi64_mask(s.lx, one), never);
-  const __m512d ddy = _mm512_mask_mov_pd(s.dy, _mm512_cmpeq_epi64_mask(s.ly, one), never);
-  const __m512d ddz = _mm512_mask_mov_pd(s.dz, _mm512_cmpeq_epi64_mask(s.lz, one), never);
-  s.lx = _mm512_mask_sub_epi64(s.lx, mx, s.lx, one);
-  s.ly = _mm512_mask_sub_epi64(s.ly, my, s.ly, one);
-  s.lz = _mm512_mask_sub_epi64(s.lz, mz, s.lz, one);
-  s.tx = _mm512_mask_add_pd(s.tx, mx, s.tx, ddx);
-  s.ty = _mm512_mask_add_pd(s.ty, my, s.ty, ddy);
-  s.tz = _mm512_mask_add_pd(s.tz, mz, s.tz, ddz);
+  s.tx = _mm512_mask_add_pd(s.tx, mx, s.tx, s.dx);
+  s.ty = _mm512_mask_add_pd(s.ty, my, s.ty, s.dy);
+  s.tz = _mm512_mask_add_pd(s.tz, mz, s.tz, s.dz);
   s.rem = _mm512_sub_epi64(s.rem, one);
 }
 
@@ -358,7 +335,7 @@ REVISIT_AVX512 void step_set(RaySet8& s, std::uint64_t* lin) {
 }  // namespace
 
 // The same kernel with AVX-512 on kSets sets of eight lanes (8 or 16 rays): comparisons give
-// lane masks, and the chosen axis's t, steps left and bit index are updated under them (the same
+// lane masks, and the chosen axis's t and the bit index are updated under them (the same
 // double operations per lane). Two sets step in turn, so each set's compare-mask-add chain runs
 // while the other's marks are stored (W1 at 0.05 m +10 % over one set). A lane whose ray ends
 // takes the next queued ray in place (masked broadcasts), so the others run on without a store

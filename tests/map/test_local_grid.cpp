@@ -157,6 +157,36 @@ TEST(LocalGrid, EightLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_s
 
 TEST(LocalGrid, SixteenLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_scalar(16); }
 
+// The kernels stop no axis at kNever, which is exact only while a ray's end keeps clear of the
+// crossing after it. Points on a 0.25 m lattice at 0.25 m voxels end exactly on crossings: going
+// down on x to a crossing and up on y to one puts x's next crossing and y's last at t = 1. Such
+// rays must take the exact scalar walk and give the scalar loop's map.
+TEST(LocalGrid, RaysEndingOnACrossingGiveTheScalarLoopsMap) {
+  for (std::uint32_t lanes : {4u, 8u, 16u}) {
+    MapConfig c = grid_config(3.0f, 0.25f, false);
+    c.block_capacity = 1 << 12;
+    test::OwnedMap scalar(c);
+    c.local_simd = true;
+    c.local_simd_max_lanes = lanes;
+    test::OwnedMap simd(c);
+    if (simd.map.simd_lanes() != static_cast<int>(lanes)) continue;  // not on this CPU
+    Rng rng(70 + lanes);
+    for (int scan = 0; scan < 20; ++scan) {
+      const Eigen::Vector3f o(0.125f + 0.25f * static_cast<float>(rng.below(4)),
+                              0.125f + 0.25f * static_cast<float>(rng.below(4)), 0.1f);
+      std::vector<Eigen::Vector3f> pts;
+      for (int i = 0; i < 200; ++i) {
+        pts.emplace_back(0.25f * (static_cast<float>(rng.below(21)) - 10.0f),
+                         0.25f * (static_cast<float>(rng.below(21)) - 10.0f),
+                         0.25f * (static_cast<float>(rng.below(9)) - 4.0f));
+      }
+      ASSERT_EQ(scalar.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
+      ASSERT_EQ(simd.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
+    }
+    EXPECT_EQ(snapshot(simd.map), snapshot(scalar.map)) << lanes << " lanes";
+  }
+}
+
 TEST(LocalGrid, LaneCountsOtherThanFourEightOrSixteenAreRejected) {
   MapConfig c = grid_config(3.0f);
   c.local_simd_max_lanes = 6;
@@ -315,8 +345,9 @@ TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap dense(grid_config(2.0f));
   // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, the
   // flush's row of 7 blocks' miss words (448 bytes), and the SIMD kernel's queue of 64 rays of
-  // 104 bytes and its 16 lanes (1,792 bytes: two AVX-512 registers' worth, the first 4 for AVX2).
-  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 1792u;
+  // 104 bytes and its 16 lanes (11 values of 8 bytes each: two AVX-512 registers' worth, the
+  // first 4 for AVX2).
+  const std::size_t grid = 343u * 133u + 7u * 64u + 64u * 104u + 16u * 11u * 8u;
   EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
