@@ -109,17 +109,34 @@ TEST(LocalGrid, SimdAndScalarKernelsGiveIdenticalMapsOnLongRays) {
   run_scans({&scalar, &simd}, 0.05f, 3.0f, 3.5f, 78);
 }
 
+// Two maps with a 3 m grid: one tracing with the scalar loop, one with the `lanes`-lane kernel.
+MapConfig kernel_config(float res, std::uint32_t block_capacity, bool simd, std::uint32_t lanes) {
+  MapConfig c = grid_config(3.0f, res, simd);
+  c.block_capacity = block_capacity;
+  c.local_simd_max_lanes = lanes;
+  return c;
+}
+struct ScalarAndKernel {
+  ScalarAndKernel(float res, std::uint32_t block_capacity, std::uint32_t lanes)
+      : scalar(kernel_config(res, block_capacity, false, lanes)),
+        simd(kernel_config(res, block_capacity, true, lanes)),
+        lanes_(lanes) {}
+  bool has_kernel() const { return simd.map.simd_lanes() == static_cast<int>(lanes_); }
+  test::OwnedMap scalar;
+  test::OwnedMap simd;
+
+ private:
+  std::uint32_t lanes_;
+};
+
 // The four-lane (AVX2), eight- and sixteen-lane (AVX-512) kernels against the scalar loop, each
 // where the CPU has it: long rays, and scans of a few rays (fewer rays than lanes, lanes idle
 // between batches and at the end of the scan).
 void expect_kernel_matches_scalar(std::uint32_t lanes) {
-  MapConfig c = grid_config(3.0f, 0.05f, false);
-  c.block_capacity = 1 << 14;
-  test::OwnedMap scalar(c);
-  c.local_simd = true;
-  c.local_simd_max_lanes = lanes;
-  test::OwnedMap simd(c);
-  if (simd.map.simd_lanes() != static_cast<int>(lanes)) {
+  ScalarAndKernel maps(0.05f, 1 << 14, lanes);
+  test::OwnedMap& scalar = maps.scalar;
+  test::OwnedMap& simd = maps.simd;
+  if (!maps.has_kernel()) {
     GTEST_SKIP() << "this CPU has no " << lanes << "-lane kernel (got " << simd.map.simd_lanes()
                  << ")";
   }
@@ -163,13 +180,10 @@ TEST(LocalGrid, SixteenLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches
 // rays must take the exact scalar walk and give the scalar loop's map.
 TEST(LocalGrid, RaysEndingOnACrossingGiveTheScalarLoopsMap) {
   for (std::uint32_t lanes : {4u, 8u, 16u}) {
-    MapConfig c = grid_config(3.0f, 0.25f, false);
-    c.block_capacity = 1 << 12;
-    test::OwnedMap scalar(c);
-    c.local_simd = true;
-    c.local_simd_max_lanes = lanes;
-    test::OwnedMap simd(c);
-    if (simd.map.simd_lanes() != static_cast<int>(lanes)) continue;  // not on this CPU
+    ScalarAndKernel maps(0.25f, 1 << 12, lanes);
+    if (!maps.has_kernel()) continue;  // not on this CPU
+    test::OwnedMap& scalar = maps.scalar;
+    test::OwnedMap& simd = maps.simd;
     Rng rng(70 + lanes);
     for (int scan = 0; scan < 20; ++scan) {
       const Eigen::Vector3f o(0.125f + 0.25f * static_cast<float>(rng.below(4)),
