@@ -52,7 +52,7 @@ struct DynamicMap::LocalLanes {
 
 namespace detail {
 
-constexpr std::uint32_t kLocalBatch = 64;
+constexpr std::uint32_t kLocalBatch = 256;
 constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
 constexpr int kLanes = kLaneCount;
 constexpr std::size_t kLocalLanesBytes = 11 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)

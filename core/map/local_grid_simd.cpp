@@ -104,11 +104,16 @@ std::uint32_t DynamicMap::take_queue() {
 }
 
 // The next of the first n queued rays from *next on that has a step (the others only had their
-// hit, marked already), or nullptr.
+// hit, marked already), or nullptr. A full queue is handed out in the order 0, 16, 32, ..., 240,
+// 1, 17, ...: rays queued one after the other are mostly neighbours in the sensor's image, so
+// their marks would hit the same bitmap word in the same step, each read-modify-write waiting
+// for the last one's store (W1-small: 20.6 against 18.3 Mpts/s in queue order).
 const DynamicMap::LocalRay* DynamicMap::next_ray_with_steps(std::uint32_t* next,
                                                             std::uint32_t n) const {
-  while (*next < n && local_rays_[*next].total == 0) ++*next;
-  return *next < n ? &local_rays_[(*next)++] : nullptr;
+  static_assert(kLocalBatch == 256, "the hand-out order interleaves 16 runs of 16 rays");
+  auto at = [n](std::uint32_t k) { return n == kLocalBatch ? (k & 15u) * 16u + (k >> 4) : k; };
+  while (*next < n && local_rays_[at(*next)].total == 0) ++*next;
+  return *next < n ? &local_rays_[at((*next)++)] : nullptr;
 }
 
 // The scan's last rays: finish them one by one.
