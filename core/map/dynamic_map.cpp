@@ -440,9 +440,30 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   std::size_t i = 0;
 #if defined(REVISIT_MAP_AVX2)
   if (local_simd_ && uncut_fit) {
-    // Four points at a time: the rays with a direct length are queued by the SIMD set-up, the
-    // others take the general path (the queue's order does not change the kernel's result).
+    // Eight (AVX-512) or four points at a time: the rays with a direct length are queued by the
+    // SIMD set-up, the others take the general path (the queue's order does not change the kernel's
+    // result).
     const float o[3] = {origin.x(), origin.y(), origin.z()};
+    if (local_simd_lanes_ >= 8) {
+      alignas(32) float px[8], py[8], pz[8];
+      for (; i + 8 <= count; i += 8) {
+        for (int l = 0; l < 8; ++l) {
+          const Eigen::Vector3f p = point_at(i + static_cast<std::size_t>(l));
+          px[l] = p.x();
+          py[l] = p.y();
+          pz[l] = p.z();
+        }
+        const unsigned queued = queue_local8(o, a, ka, px, py, pz, direct_limit);
+        for (unsigned l = 0; l < 8; ++l) {
+          if (((queued >> l) & 1u) != 0) {
+            ++local_rays;
+            ++inserted;
+          } else {
+            integrate_one(i + l);
+          }
+        }
+      }
+    }
     alignas(16) float px[4], py[4], pz[4];
     for (; i + 4 <= count; i += 4) {
       for (int l = 0; l < 4; ++l) {

@@ -242,6 +242,8 @@ class DynamicMap final : public OccupancyQuery {
   void commit_local_ray(const std::int32_t kb[3], bool hit_end);
   unsigned queue_local4(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
+  unsigned queue_local8(const float o[3], const double a[3], const std::int32_t ka[3],
+                        const float* px, const float* py, const float* pz, float limit);
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);

@@ -94,6 +94,89 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
 #endif
 
 #if defined(REVISIT_MAP_AVX2)
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12's AVX-512 set1 intrinsics
+#endif
+// queue_local4 for eight points with AVX-512: the same float length and double expressions per
+// lane, so the same queued rays; one division for t instead of two (a ray goes up or down on an
+// axis, and (a - ka) / -d is -(a - ka) / d exactly).
+__attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
+    const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
+    const float* pz, float limit) {
+  const __m256 dx = _mm256_sub_ps(_mm256_load_ps(px), _mm256_set1_ps(o[0]));
+  const __m256 dy = _mm256_sub_ps(_mm256_load_ps(py), _mm256_set1_ps(o[1]));
+  const __m256 dz = _mm256_sub_ps(_mm256_load_ps(pz), _mm256_set1_ps(o[2]));
+  const __m256 dist = _mm256_sqrt_ps(_mm256_add_ps(
+      _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+  const __m256 direct = _mm256_and_ps(_mm256_cmp_ps(dist, _mm256_setzero_ps(), _CMP_GT_OQ),
+                                      _mm256_cmp_ps(dist, _mm256_set1_ps(limit), _CMP_LE_OQ));
+  unsigned lanes = static_cast<unsigned>(_mm256_movemask_ps(direct));
+  if (lanes == 0) return 0;
+  const float* const p[3] = {px, py, pz};
+  const std::int64_t g = local_edge_;
+  const std::int64_t unit[3] = {1, g, g * g};
+  alignas(64) double t[3][8], dt[3][8];
+  alignas(64) std::int64_t left[3][8], stride[3][8];
+  alignas(32) std::int32_t kb[3][8];
+  __mmask8 clear = 0xFF;
+  for (int i = 0; i < 3; ++i) {
+    const __m512d b =
+        _mm512_mul_pd(_mm512_cvtps_pd(_mm256_load_ps(p[i])), _mm512_set1_pd(inv_res_));
+    const __m512d fb = _mm512_floor_pd(b);
+    const __m256i k = _mm512_cvttpd_epi32(fb);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(kb[i]), k);
+    const __m512i diff = _mm512_sub_epi64(_mm512_cvtepi32_epi64(k), _mm512_set1_epi64(ka[i]));
+    const __mmask8 pos = _mm512_cmpgt_epi64_mask(diff, _mm512_setzero_si512());
+    const __mmask8 neg = _mm512_cmplt_epi64_mask(diff, _mm512_setzero_si512());
+    _mm512_store_si512(left[i], _mm512_abs_epi64(diff));
+    const __m512i u = _mm512_set1_epi64(unit[i]);
+    _mm512_store_si512(stride[i], _mm512_mask_sub_epi64(_mm512_maskz_mov_epi64(pos, u), neg,
+                                                        _mm512_setzero_si512(), u));
+    const __m512d d = _mm512_sub_pd(b, _mm512_set1_pd(a[i]));
+    const __m512d inv = _mm512_div_pd(_mm512_set1_pd(1.0), d);
+    // Up: (ka + 1 - a) / d; down: (a - ka) / -d = -(a - ka) / d; still: kNever.
+    const __m512d num =
+        _mm512_mask_blend_pd(neg, _mm512_set1_pd(local_up_[i]), _mm512_set1_pd(-local_down_[i]));
+    const __m512d ti = _mm512_div_pd(num, d);
+    _mm512_store_pd(t[i], _mm512_mask_blend_pd(static_cast<__mmask8>(pos | neg),
+                                               _mm512_set1_pd(VoxelRay::kNever), ti));
+    // dt = 1 / d going up, -1 / d going down, 0 still.
+    const __m512d dti =
+        _mm512_mask_blend_pd(neg, inv,
+                             _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(inv),
+                                                                  _mm512_set1_epi64(INT64_MIN))));
+    _mm512_store_pd(dt[i], _mm512_maskz_mov_pd(static_cast<__mmask8>(pos | neg), dti));
+    // The end's clearance from the crossing after it on this axis (kernels: why it matters).
+    const __m512d m = _mm512_set1_pd(kEndClearance);
+    const __mmask8 up_clear =
+        _mm512_cmp_pd_mask(_mm512_sub_pd(_mm512_add_pd(fb, _mm512_set1_pd(1.0)), b), m, _CMP_GE_OQ);
+    const __mmask8 down_clear = _mm512_cmp_pd_mask(_mm512_sub_pd(b, fb), m, _CMP_GE_OQ);
+    clear = static_cast<__mmask8>(
+        clear & (static_cast<__mmask8>(~(pos | neg)) | (pos & up_clear) | (neg & down_clear)));
+  }
+  lanes &= clear;
+  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
+    const int l = __builtin_ctz(rest);
+    LocalRay& r = local_rays_[local_queued_];
+    for (int i = 0; i < 3; ++i) {
+      r.t[i] = t[i][l];
+      r.dt[i] = dt[i][l];
+      r.left[i] = left[i][l];
+      r.stride[i] = stride[i][l];
+    }
+    r.total = left[0][l] + left[1][l] + left[2][l];
+    const std::int32_t end[3] = {kb[0][l], kb[1][l], kb[2][l]};
+    commit_local_ray(end, true);
+  }
+  return lanes;
+}
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+#endif
+
+#if defined(REVISIT_MAP_AVX2)
 // Empties the queue for a kernel: returns how many rays it holds (the flush then reads the
 // kernel's bitmap).
 std::uint32_t DynamicMap::take_queue() {
