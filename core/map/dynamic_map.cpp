@@ -340,6 +340,24 @@ void DynamicMap::flush_scan() {
   scan_used_ = 0;
 }
 
+namespace {
+
+// The two point layouts insert_scan takes, as named types: a lambda defined in insert_scan would
+// put "insert_scan" into the names of integrate_points and its lambdas, and callgrind's
+// --toggle-collect='*insert_scan*' would switch counting off inside them if they were not inlined.
+struct VectorPoints {
+  const Eigen::Vector3f* points;
+  Eigen::Vector3f operator()(std::size_t i) const { return points[i]; }
+};
+struct PackedPoints {
+  const float* xyz;
+  Eigen::Vector3f operator()(std::size_t i) const {
+    return Eigen::Vector3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+  }
+};
+
+}  // namespace
+
 template <typename PointAt>
 Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point_at,
                                     std::size_t count, float max_range_m) {
@@ -499,8 +517,7 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
 Status DynamicMap::insert_scan(const Eigen::Vector3f& origin, const Eigen::Vector3f* points,
                                std::size_t count, float max_range_m) {
   if (points == nullptr && count != 0) return Status::kInvalidArgument;
-  return integrate_points(
-      origin, [points](std::size_t i) { return points[i]; }, count, max_range_m);
+  return integrate_points(origin, VectorPoints{points}, count, max_range_m);
 }
 
 Status DynamicMap::insert_scan(const float origin_xyz[3], const float* points_xyz,
@@ -509,12 +526,7 @@ Status DynamicMap::insert_scan(const float origin_xyz[3], const float* points_xy
     return Status::kInvalidArgument;
   }
   const Eigen::Vector3f origin(origin_xyz[0], origin_xyz[1], origin_xyz[2]);
-  return integrate_points(
-      origin,
-      [points_xyz](std::size_t i) {
-        return Eigen::Vector3f(points_xyz[3 * i], points_xyz[3 * i + 1], points_xyz[3 * i + 2]);
-      },
-      count, max_range_m);
+  return integrate_points(origin, PackedPoints{points_xyz}, count, max_range_m);
 }
 
 Status DynamicMap::begin_session() {
