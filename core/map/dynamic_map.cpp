@@ -462,41 +462,25 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
     // SIMD set-up, the others take the general path (the queue's order does not change the kernel's
     // result).
     const float o[3] = {origin.x(), origin.y(), origin.z()};
-    if (local_simd_lanes_ >= 8) {
-      alignas(32) float px[8], py[8], pz[8];
-      for (; i + 8 <= count; i += 8) {
-        for (int l = 0; l < 8; ++l) {
-          const Eigen::Vector3f p = point_at(i + static_cast<std::size_t>(l));
+    alignas(32) float px[8], py[8], pz[8];
+    // Eight points at a time with AVX-512, then four.
+    for (std::size_t width = local_simd_lanes_ >= 8 ? 8 : 4; width >= 4; width -= 4) {
+      for (; i + width <= count; i += width) {
+        for (std::size_t l = 0; l < width; ++l) {
+          const Eigen::Vector3f p = point_at(i + l);
           px[l] = p.x();
           py[l] = p.y();
           pz[l] = p.z();
         }
-        const unsigned queued = queue_local8(o, a, ka, px, py, pz, direct_limit);
-        for (unsigned l = 0; l < 8; ++l) {
+        const unsigned queued = width == 8 ? queue_local8(o, a, ka, px, py, pz, direct_limit)
+                                           : queue_local4(o, a, ka, px, py, pz, direct_limit);
+        for (std::size_t l = 0; l < width; ++l) {
           if (((queued >> l) & 1u) != 0) {
             ++local_rays;
             ++inserted;
           } else {
             integrate_one(i + l);
           }
-        }
-      }
-    }
-    alignas(16) float px[4], py[4], pz[4];
-    for (; i + 4 <= count; i += 4) {
-      for (int l = 0; l < 4; ++l) {
-        const Eigen::Vector3f p = point_at(i + static_cast<std::size_t>(l));
-        px[l] = p.x();
-        py[l] = p.y();
-        pz[l] = p.z();
-      }
-      const unsigned queued = queue_local4(o, a, ka, px, py, pz, direct_limit);
-      for (unsigned l = 0; l < 4; ++l) {
-        if (((queued >> l) & 1u) != 0) {
-          ++local_rays;
-          ++inserted;
-        } else {
-          integrate_one(i + l);
         }
       }
     }

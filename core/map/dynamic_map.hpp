@@ -244,6 +244,8 @@ class DynamicMap final : public OccupancyQuery {
                         const float* px, const float* py, const float* pz, float limit);
   unsigned queue_local8(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
+  void queue_lanes(unsigned lanes, int width, const double* t, const double* dt,
+                   const std::int64_t* left, const std::int64_t* stride, const std::int32_t* kb);
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);

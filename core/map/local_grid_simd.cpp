@@ -11,6 +11,25 @@ namespace revisit::map {
 using namespace detail;  // NOLINT(google-build-using-namespace): the implementation's own helpers
 
 #if defined(REVISIT_MAP_AVX2)
+// Queues the lanes of the set-up's per-axis arrays ([3][width], lane l of axis i at i * width + l).
+__attribute__((always_inline)) inline void DynamicMap::queue_lanes(
+    unsigned lanes, int width, const double* t, const double* dt, const std::int64_t* left,
+    const std::int64_t* stride, const std::int32_t* kb) {
+  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
+    const int l = __builtin_ctz(rest);
+    LocalRay& r = local_rays_[local_queued_];
+    for (int i = 0; i < 3; ++i) {
+      r.t[i] = t[i * width + l];
+      r.dt[i] = dt[i * width + l];
+      r.left[i] = left[i * width + l];
+      r.stride[i] = stride[i * width + l];
+    }
+    r.total = r.left[0] + r.left[1] + r.left[2];
+    const std::int32_t end[3] = {kb[l], kb[width + l], kb[2 * width + l]};
+    commit_local_ray(end, true);
+  }
+}
+
 // queue_local for four points whose rays are not cut and fit the grid (length in (0, limit]): the
 // same float length and the same double expressions per lane, so the same queued rays. Returns
 // the lanes queued; the others are left to the general path.
@@ -76,19 +95,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
                                                               _mm256_and_pd(negd, down_clear))));
   }
   lanes &= static_cast<unsigned>(_mm256_movemask_pd(clear));
-  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
-    const int l = __builtin_ctz(rest);
-    LocalRay& r = local_rays_[local_queued_];
-    for (int i = 0; i < 3; ++i) {
-      r.t[i] = t[i][l];
-      r.dt[i] = dt[i][l];
-      r.left[i] = left[i][l];
-      r.stride[i] = stride[i][l];
-    }
-    r.total = left[0][l] + left[1][l] + left[2][l];
-    const std::int32_t end[3] = {kb[0][l], kb[1][l], kb[2][l]};
-    commit_local_ray(end, true);
-  }
+  queue_lanes(lanes, 4, &t[0][0], &dt[0][0], &left[0][0], &stride[0][0], &kb[0][0]);
   return lanes;
 }
 #endif
@@ -156,19 +163,7 @@ __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
         clear & (static_cast<__mmask8>(~(pos | neg)) | (pos & up_clear) | (neg & down_clear)));
   }
   lanes &= clear;
-  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
-    const int l = __builtin_ctz(rest);
-    LocalRay& r = local_rays_[local_queued_];
-    for (int i = 0; i < 3; ++i) {
-      r.t[i] = t[i][l];
-      r.dt[i] = dt[i][l];
-      r.left[i] = left[i][l];
-      r.stride[i] = stride[i][l];
-    }
-    r.total = left[0][l] + left[1][l] + left[2][l];
-    const std::int32_t end[3] = {kb[0][l], kb[1][l], kb[2][l]};
-    commit_local_ray(end, true);
-  }
+  queue_lanes(lanes, 8, &t[0][0], &dt[0][0], &left[0][0], &stride[0][0], &kb[0][0]);
   return lanes;
 }
 #if defined(__GNUC__) && !defined(__clang__)
