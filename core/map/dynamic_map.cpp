@@ -74,7 +74,7 @@ Layout layout_of(const MapConfig& c) {
                   (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
                   std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) +
                   local_blocks * kLocalBytesPerBlock + std::uint64_t{l.local_dim} * 64 +
-                  (local_blocks != 0 ? kLocalBatch * kLocalRayBytes + kLocalLanesBytes : 0);
+                  (local_blocks != 0 ? kLocalQueueBytes + kLocalLanesBytes : 0);
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
   l.valid = true;
@@ -153,13 +153,15 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   local_dirty_ = local_blocks != 0 ? arena.take_array<std::uint8_t>(local_blocks) : nullptr;
   local_row_ =
       local_blocks != 0 ? arena.take_array<std::uint64_t>(std::size_t{l.local_dim} * 8) : nullptr;
-  local_rays_ = local_blocks != 0 ? arena.take_array<LocalRay>(kLocalBatch) : nullptr;
+  local_queue_ = local_blocks != 0
+                     ? static_cast<LocalQueue*>(arena.take(sizeof(LocalQueue), kAlign))
+                     : nullptr;
   local_lanes_ = local_blocks != 0
                      ? static_cast<LocalLanes*>(arena.take(sizeof(LocalLanes), kAlign))
                      : nullptr;
   if ((local_blocks != 0 &&
        (local_masks_ == nullptr || local_list_ == nullptr || local_dirty_ == nullptr ||
-        local_row_ == nullptr || local_rays_ == nullptr || local_lanes_ == nullptr)) ||
+        local_row_ == nullptr || local_queue_ == nullptr || local_lanes_ == nullptr)) ||
       voxels == nullptr || slot_keys_ == nullptr || slot_scan_entry_ == nullptr ||
       slot_in_session_ == nullptr || session_blocks_ == nullptr || scan_blocks_ == nullptr ||
       (l.cache_size != 0 && (cache_keys_ == nullptr || cache_slots_ == nullptr)) ||

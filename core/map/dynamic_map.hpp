@@ -236,16 +236,18 @@ class DynamicMap final : public OccupancyQuery {
   void trace_local_signed(const double a[3], const double b[3], const std::int32_t ka[3],
                           const std::int32_t kb[3], bool hit_end);
   bool begin_local_scan(const double a[3], const std::int32_t ka[3]);
-  struct LocalRay;  // one ray queued for the SIMD kernel
+  struct LocalRay;    // one ray's walk state (the scalar walk)
+  struct LocalQueue;  // the SIMD kernels' queue of rays
   void queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
                    const std::int32_t kb[3], bool hit_end);
-  void commit_local_ray(const std::int32_t kb[3], bool hit_end);
+  void note_local_end(const std::int32_t kb[3], bool hit_end);
+  void make_local_ray(const double a[3], const double b[3], const std::int32_t ka[3],
+                      const std::int32_t kb[3], LocalRay& r) const;
   unsigned queue_local4(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
   unsigned queue_local8(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
-  void queue_lanes(unsigned lanes, int width, const double* t, const double* dt,
-                   const std::int64_t* left, const std::int64_t* stride, const std::int32_t* kb);
+  void commit_lanes(unsigned lanes, unsigned with_steps, int width, const std::int32_t* kb);
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);
@@ -253,7 +255,7 @@ class DynamicMap final : public OccupancyQuery {
   void trace_local_batch512(bool finish);  // kSets AVX-512 register sets of 8 lanes
   void finish_lanes(int lanes);
   std::uint32_t take_queue();
-  const LocalRay* next_ray_with_steps(std::uint32_t* next, std::uint32_t n) const;
+  static std::uint32_t next_queued(std::uint32_t* next, std::uint32_t n);
   void trace_local_resume(LocalRay& r, std::int64_t bit);
   std::int64_t local_origin_bit() const;
   void mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z);
@@ -319,10 +321,10 @@ class DynamicMap final : public OccupancyQuery {
   std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;
-  bool local_simd_ = false;         // the SIMD kernel is used (config and CPU)
-  int local_simd_lanes_ = 0;        // its width: 4 (AVX2), 8 or 16 (AVX-512)
-  bool local_scan_all_ = false;     // the SIMD kernel ran this scan: flush reads the bitmap
-  LocalRay* local_rays_ = nullptr;  // kLocalBatch queued rays
+  bool local_simd_ = false;      // the SIMD kernel is used (config and CPU)
+  int local_simd_lanes_ = 0;     // its width: 4 (AVX2), 8 or 16 (AVX-512)
+  bool local_scan_all_ = false;  // the SIMD kernel ran this scan: flush reads the bitmap
+  LocalQueue* local_queue_ = nullptr;
   LocalLanes* local_lanes_ = nullptr;
   std::uint32_t local_queued_ = 0;
   std::int32_t local_origin_voxel_[3] = {

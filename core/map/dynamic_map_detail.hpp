@@ -26,9 +26,8 @@ struct DynamicMap::ScanBlock {
   std::uint32_t neighbour[6];
 };
 
-// One ray of the dense grid queued for the SIMD kernel: VoxelRay's state at the origin voxel
-// (t of the next crossing, kNever for an axis without steps; t step; steps left) per axis. Its
-// hit is marked when it is queued.
+// One ray of the dense grid in the scalar walk: VoxelRay's state (t of the next crossing, kNever
+// for an axis without steps; t step; steps left) per axis.
 struct DynamicMap::LocalRay {
   double t[3];
   double dt[3];
@@ -39,7 +38,19 @@ struct DynamicMap::LocalRay {
 
 namespace detail {
 constexpr int kLaneCount = 16;  // two AVX-512 registers of 64-bit lanes (AVX2 uses the first 4)
+constexpr std::uint32_t kLocalBatch = 256;                  // queued rays that start a kernel batch
+constexpr std::uint32_t kLocalQueueRoom = kLocalBatch + 8;  // a set-up stores whole vectors
 }  // namespace detail
+
+// The kernels' queue of rays, by field (the set-ups store whole vectors of lanes): per axis the t
+// of the next crossing and its step, the stride; the steps in all. Only rays with steps are
+// queued; their ends keep kEndClearance from every crossing (queue_local walks the others).
+struct DynamicMap::LocalQueue {
+  double t[3][detail::kLocalQueueRoom];
+  double dt[3][detail::kLocalQueueRoom];
+  std::int64_t stride[3][detail::kLocalQueueRoom];
+  std::int64_t total[detail::kLocalQueueRoom];
+};
 
 // The SIMD kernel's lanes between batches of one scan (a ray keeps its lane until it is done).
 struct DynamicMap::LocalLanes {
@@ -52,8 +63,7 @@ struct DynamicMap::LocalLanes {
 
 namespace detail {
 
-constexpr std::uint32_t kLocalBatch = 256;
-constexpr std::size_t kLocalRayBytes = 13 * 8;  // sizeof(DynamicMap::LocalRay)
+constexpr std::size_t kLocalQueueBytes = 10 * kLocalQueueRoom * 8;  // sizeof(LocalQueue)
 constexpr int kLanes = kLaneCount;
 constexpr std::size_t kLocalLanesBytes = 11 * kLanes * 8;  // sizeof(DynamicMap::LocalLanes)
 // A ray whose end lies closer than this (in voxels) to the next crossing of one of its axes is
@@ -212,9 +222,8 @@ inline void DynamicMap::mark_local_hit(std::int64_t x, std::int64_t y, std::int6
   local_dirty_[block] = 1;
 }
 
-// The ray just written at the queue's end (end voxel kb) joins the queue: the scan's box grows
-// to its end voxel, its hit is marked, and a full queue is traced.
-inline void DynamicMap::commit_local_ray(const std::int32_t kb[3], bool hit_end) {
+// A ray of the grid ends in voxel kb: the scan's box grows to it and its hit is marked.
+inline void DynamicMap::note_local_end(const std::int32_t kb[3], bool hit_end) {
   for (int i = 0; i < 3; ++i) {
     local_box_lo_[i] = kb[i] < local_box_lo_[i] ? kb[i] : local_box_lo_[i];
     local_box_hi_[i] = kb[i] > local_box_hi_[i] ? kb[i] : local_box_hi_[i];
@@ -224,7 +233,6 @@ inline void DynamicMap::commit_local_ray(const std::int32_t kb[3], bool hit_end)
                    kb[1] - 8 * static_cast<std::int64_t>(local_lo_[1]),
                    kb[2] - 8 * static_cast<std::int64_t>(local_lo_[2]));
   }
-  if (++local_queued_ == detail::kLocalBatch) trace_local_batch(false);
 }
 
 }  // namespace revisit::map

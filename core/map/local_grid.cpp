@@ -140,8 +140,26 @@ void DynamicMap::trace_local_signed(const double a[3], const double b[3], const 
 
 void DynamicMap::queue_local(const double a[3], const double b[3], const std::int32_t ka[3],
                              const std::int32_t kb[3], bool hit_end) {
-  static_assert(sizeof(LocalRay) == kLocalRayBytes, "queued rays are part of the layout");
-  LocalRay& r = local_rays_[local_queued_];
+  static_assert(sizeof(LocalQueue) == kLocalQueueBytes, "the queue is part of the layout");
+  LocalRay r;
+  make_local_ray(a, b, ka, kb, r);
+  if (!end_clear_of_crossings(b, ka, kb)) trace_local_resume(r, local_origin_bit());  // total -> 0
+  note_local_end(kb, hit_end);
+  if (r.total == 0) return;  // its hit only, or walked already
+  LocalQueue& q = *local_queue_;
+  const std::uint32_t n = local_queued_;
+  for (int i = 0; i < 3; ++i) {
+    q.t[i][n] = r.t[i];
+    q.dt[i][n] = r.dt[i];
+    q.stride[i][n] = r.stride[i];
+  }
+  q.total[n] = r.total;
+  if (++local_queued_ >= kLocalBatch) trace_local_batch(false);
+}
+
+// VoxelRay::init's state of the ray from a to b (voxel units, voxels ka and kb) at the origin.
+void DynamicMap::make_local_ray(const double a[3], const double b[3], const std::int32_t ka[3],
+                                const std::int32_t kb[3], LocalRay& r) const {
   r.total = 0;
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
@@ -166,8 +184,6 @@ void DynamicMap::queue_local(const double a[3], const double b[3], const std::in
     }
     r.total += r.left[i];
   }
-  if (!end_clear_of_crossings(b, ka, kb)) trace_local_resume(r, local_origin_bit());  // total -> 0
-  commit_local_ray(kb, hit_end);
 }
 
 // VoxelRay's stepping from a queued ray's state at the voxel of miss-bitmap bit `bit` to its

@@ -11,24 +11,37 @@ namespace revisit::map {
 using namespace detail;  // NOLINT(google-build-using-namespace): the implementation's own helpers
 
 #if defined(REVISIT_MAP_AVX2)
-// Queues the lanes of the set-up's per-axis arrays ([3][width], lane l of axis i at i * width + l).
-__attribute__((always_inline)) inline void DynamicMap::queue_lanes(
-    unsigned lanes, int width, const double* t, const double* dt, const std::int64_t* left,
-    const std::int64_t* stride, const std::int32_t* kb) {
+// After a set-up stored the lanes with steps (with_steps) at the queue's end: the ends of every
+// queued lane (lanes) are noted, and a full queue is traced. kb: [3][width], lane l of axis i at
+// i * width + l.
+__attribute__((always_inline)) inline void DynamicMap::commit_lanes(unsigned lanes,
+                                                                    unsigned with_steps, int width,
+                                                                    const std::int32_t* kb) {
   for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
     const int l = __builtin_ctz(rest);
-    LocalRay& r = local_rays_[local_queued_];
-    for (int i = 0; i < 3; ++i) {
-      r.t[i] = t[i * width + l];
-      r.dt[i] = dt[i * width + l];
-      r.left[i] = left[i * width + l];
-      r.stride[i] = stride[i * width + l];
-    }
-    r.total = r.left[0] + r.left[1] + r.left[2];
     const std::int32_t end[3] = {kb[l], kb[width + l], kb[2 * width + l]};
-    commit_local_ray(end, true);
+    note_local_end(end, true);
   }
+  local_queued_ += static_cast<std::uint32_t>(__builtin_popcount(with_steps));
+  if (local_queued_ >= kLocalBatch) trace_local_batch(false);
 }
+
+namespace {
+
+// The 64-bit lanes of v in mask (4 bits) moved to the front, in order (AVX2 has no compress).
+__attribute__((target("avx2"))) inline __m256i compress4(__m256i v, unsigned mask) {
+  alignas(32) static constexpr std::int32_t kFront[16][8] = {
+      {0, 1, 2, 3, 4, 5, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7}, {2, 3, 0, 1, 4, 5, 6, 7},
+      {0, 1, 2, 3, 4, 5, 6, 7}, {4, 5, 0, 1, 2, 3, 6, 7}, {0, 1, 4, 5, 2, 3, 6, 7},
+      {2, 3, 4, 5, 0, 1, 6, 7}, {0, 1, 2, 3, 4, 5, 6, 7}, {6, 7, 0, 1, 2, 3, 4, 5},
+      {0, 1, 6, 7, 2, 3, 4, 5}, {2, 3, 6, 7, 0, 1, 4, 5}, {0, 1, 2, 3, 6, 7, 4, 5},
+      {4, 5, 6, 7, 0, 1, 2, 3}, {0, 1, 4, 5, 6, 7, 2, 3}, {2, 3, 4, 5, 6, 7, 0, 1},
+      {0, 1, 2, 3, 4, 5, 6, 7}};
+  return _mm256_permutevar8x32_epi32(
+      v, _mm256_load_si256(reinterpret_cast<const __m256i*>(kFront[mask & 15u])));
+}
+
+}  // namespace
 
 // queue_local for four points whose rays are not cut and fit the grid (length in (0, limit]): the
 // same float length and the same double expressions per lane, so the same queued rays. Returns
@@ -50,8 +63,9 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
   const float* const p[3] = {px, py, pz};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
-  alignas(32) double t[3][4], dt[3][4];
-  alignas(32) std::int64_t left[3][4], stride[3][4];
+  __m256d t[3], dt[3];
+  __m256i stride[3];
+  __m256i total = _mm256_setzero_si256();
   alignas(16) std::int32_t kb[3][4];
   const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256d neg_zero = _mm256_set1_pd(-0.0);
@@ -67,12 +81,10 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
     const __m256d negd = _mm256_castsi256_pd(neg);
     // |kb - ka|, and the stride with the step's sign.
     const __m256i absdiff = _mm256_sub_epi64(_mm256_xor_si256(diff, neg), neg);
-    _mm256_store_si256(reinterpret_cast<__m256i*>(left[i]), absdiff);
+    total = _mm256_add_epi64(total, absdiff);
     const __m256i u = _mm256_set1_epi64x(unit[i]);
-    _mm256_store_si256(
-        reinterpret_cast<__m256i*>(stride[i]),
-        _mm256_or_si256(_mm256_and_si256(pos, u),
-                        _mm256_and_si256(neg, _mm256_sub_epi64(_mm256_setzero_si256(), u))));
+    stride[i] = _mm256_or_si256(_mm256_and_si256(pos, u),
+                                _mm256_and_si256(neg, _mm256_sub_epi64(_mm256_setzero_si256(), u)));
     // VoxelRay::init: going up dt = 1 / d, t = (ka + 1 - a) / d; going down dt = -1 / d,
     // t = (a - ka) / -d (a negation of the quotient: IEEE division is sign-symmetric).
     const __m256d d = _mm256_sub_pd(b, _mm256_set1_pd(a[i]));
@@ -81,8 +93,8 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
     const __m256d down = _mm256_xor_pd(_mm256_div_pd(_mm256_set1_pd(local_down_[i]), d), neg_zero);
     const __m256d dt_i =
         _mm256_or_pd(_mm256_and_pd(posd, inv), _mm256_and_pd(negd, _mm256_xor_pd(inv, neg_zero)));
-    _mm256_store_pd(dt[i], dt_i);
-    _mm256_store_pd(t[i], _mm256_blendv_pd(_mm256_blendv_pd(never, down, negd), up, posd));
+    dt[i] = dt_i;
+    t[i] = _mm256_blendv_pd(_mm256_blendv_pd(never, down, negd), up, posd);
     // The end's clearance from the crossing after it on this axis (kernels: why it matters).
     const __m256d fb = _mm256_floor_pd(b);
     const __m256d m = _mm256_set1_pd(kEndClearance);
@@ -95,7 +107,22 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
                                                               _mm256_and_pd(negd, down_clear))));
   }
   lanes &= static_cast<unsigned>(_mm256_movemask_pd(clear));
-  queue_lanes(lanes, 4, &t[0][0], &dt[0][0], &left[0][0], &stride[0][0], &kb[0][0]);
+  // The lanes with steps, stored whole at the queue's end (a ray ending in the origin's voxel
+  // has only its hit).
+  const unsigned with_steps = lanes & ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(
+                                          _mm256_cmpeq_epi64(total, _mm256_setzero_si256()))));
+  LocalQueue& q = *local_queue_;
+  const std::uint32_t n = local_queued_;
+  for (int i = 0; i < 3; ++i) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.t[i] + n),
+                        compress4(_mm256_castpd_si256(t[i]), with_steps));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.dt[i] + n),
+                        compress4(_mm256_castpd_si256(dt[i]), with_steps));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.stride[i] + n),
+                        compress4(stride[i], with_steps));
+  }
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.total + n), compress4(total, with_steps));
+  commit_lanes(lanes, with_steps, 4, &kb[0][0]);
   return lanes;
 }
 #endif
@@ -123,8 +150,9 @@ __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
   const float* const p[3] = {px, py, pz};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
-  alignas(64) double t[3][8], dt[3][8];
-  alignas(64) std::int64_t left[3][8], stride[3][8];
+  __m512d t[3], dt[3];
+  __m512i stride[3];
+  __m512i total = _mm512_setzero_si512();
   alignas(32) std::int32_t kb[3][8];
   __mmask8 clear = 0xFF;
   for (int i = 0; i < 3; ++i) {
@@ -136,24 +164,24 @@ __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
     const __m512i diff = _mm512_sub_epi64(_mm512_cvtepi32_epi64(k), _mm512_set1_epi64(ka[i]));
     const __mmask8 pos = _mm512_cmpgt_epi64_mask(diff, _mm512_setzero_si512());
     const __mmask8 neg = _mm512_cmplt_epi64_mask(diff, _mm512_setzero_si512());
-    _mm512_store_si512(left[i], _mm512_abs_epi64(diff));
+    total = _mm512_add_epi64(total, _mm512_abs_epi64(diff));
     const __m512i u = _mm512_set1_epi64(unit[i]);
-    _mm512_store_si512(stride[i], _mm512_mask_sub_epi64(_mm512_maskz_mov_epi64(pos, u), neg,
-                                                        _mm512_setzero_si512(), u));
+    stride[i] =
+        _mm512_mask_sub_epi64(_mm512_maskz_mov_epi64(pos, u), neg, _mm512_setzero_si512(), u);
     const __m512d d = _mm512_sub_pd(b, _mm512_set1_pd(a[i]));
     const __m512d inv = _mm512_div_pd(_mm512_set1_pd(1.0), d);
     // Up: (ka + 1 - a) / d; down: (a - ka) / -d = -(a - ka) / d; still: kNever.
     const __m512d num =
         _mm512_mask_blend_pd(neg, _mm512_set1_pd(local_up_[i]), _mm512_set1_pd(-local_down_[i]));
     const __m512d ti = _mm512_div_pd(num, d);
-    _mm512_store_pd(t[i], _mm512_mask_blend_pd(static_cast<__mmask8>(pos | neg),
-                                               _mm512_set1_pd(VoxelRay::kNever), ti));
+    t[i] = _mm512_mask_blend_pd(static_cast<__mmask8>(pos | neg), _mm512_set1_pd(VoxelRay::kNever),
+                                ti);
     // dt = 1 / d going up, -1 / d going down, 0 still.
     const __m512d dti =
         _mm512_mask_blend_pd(neg, inv,
                              _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(inv),
                                                                   _mm512_set1_epi64(INT64_MIN))));
-    _mm512_store_pd(dt[i], _mm512_maskz_mov_pd(static_cast<__mmask8>(pos | neg), dti));
+    dt[i] = _mm512_maskz_mov_pd(static_cast<__mmask8>(pos | neg), dti);
     // The end's clearance from the crossing after it on this axis (kernels: why it matters).
     const __m512d m = _mm512_set1_pd(kEndClearance);
     const __mmask8 up_clear =
@@ -163,7 +191,17 @@ __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
         clear & (static_cast<__mmask8>(~(pos | neg)) | (pos & up_clear) | (neg & down_clear)));
   }
   lanes &= clear;
-  queue_lanes(lanes, 8, &t[0][0], &dt[0][0], &left[0][0], &stride[0][0], &kb[0][0]);
+  // The lanes with steps, compressed to the queue's end.
+  const __mmask8 with_steps = static_cast<__mmask8>(lanes & _mm512_test_epi64_mask(total, total));
+  LocalQueue& q = *local_queue_;
+  const std::uint32_t n = local_queued_;
+  for (int i = 0; i < 3; ++i) {
+    _mm512_storeu_pd(q.t[i] + n, _mm512_maskz_compress_pd(with_steps, t[i]));
+    _mm512_storeu_pd(q.dt[i] + n, _mm512_maskz_compress_pd(with_steps, dt[i]));
+    _mm512_storeu_si512(q.stride[i] + n, _mm512_maskz_compress_epi64(with_steps, stride[i]));
+  }
+  _mm512_storeu_si512(q.total + n, _mm512_maskz_compress_epi64(with_steps, total));
+  commit_lanes(lanes, with_steps, 8, &kb[0][0]);
   return lanes;
 }
 #if defined(__GNUC__) && !defined(__clang__)
@@ -181,17 +219,15 @@ std::uint32_t DynamicMap::take_queue() {
   return n;
 }
 
-// The next of the first n queued rays from *next on that has a step (the others only had their
-// hit, marked already), or nullptr. A full queue is handed out in the order 0, 16, 32, ..., 240,
-// 1, 17, ...: rays queued one after the other are mostly neighbours in the sensor's image, so
-// their marks would hit the same bitmap word in the same step, each read-modify-write waiting
-// for the last one's store (W1-small: 20.6 against 18.3 Mpts/s in queue order).
-const DynamicMap::LocalRay* DynamicMap::next_ray_with_steps(std::uint32_t* next,
-                                                            std::uint32_t n) const {
+// The queue index of the next of the n queued rays (*next counts those handed out). A full
+// queue's first 256 are handed out in the order 0, 16, 32, ..., 240, 1, 17, ...: rays queued one
+// after the other are mostly neighbours in the sensor's image, so their marks would hit the same
+// bitmap word in the same step, each read-modify-write waiting for the last one's store
+// (W1-small: 20.6 against 18.3 Mpts/s in queue order).
+std::uint32_t DynamicMap::next_queued(std::uint32_t* next, std::uint32_t n) {
   static_assert(kLocalBatch == 256, "the hand-out order interleaves 16 runs of 16 rays");
-  auto at = [n](std::uint32_t k) { return n == kLocalBatch ? (k & 15u) * 16u + (k >> 4) : k; };
-  while (*next < n && local_rays_[at(*next)].total == 0) ++*next;
-  return *next < n ? &local_rays_[at((*next)++)] : nullptr;
+  const std::uint32_t k = (*next)++;
+  return n >= kLocalBatch && k < kLocalBatch ? (k & 15u) * 16u + (k >> 4) : k;
 }
 
 // The scan's last rays: finish them one by one.
@@ -227,6 +263,7 @@ void DynamicMap::finish_lanes(int lanes) {
 __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(bool finish) {
   constexpr int kWidth = 4;
   const std::uint32_t n = take_queue();
+  const LocalQueue& q = *local_queue_;
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
@@ -251,23 +288,22 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
     // Idle lanes (steps left 0) take the next queued rays with steps; the walk runs while every
     // lane has one.
     while (idle != 0) {
-      const LocalRay* const ray = next_ray_with_steps(&next, n);
-      if (ray == nullptr) break;
-      const LocalRay& r = *ray;
+      if (next == n) break;
+      const std::uint32_t r = next_queued(&next, n);
       const int l = __builtin_ctz(idle);
       const __m256i lane = _mm256_cmpeq_epi64(_mm256_set_epi64x(3, 2, 1, 0), _mm256_set1_epi64x(l));
       const __m256d laned = _mm256_castsi256_pd(lane);
-      tx = _mm256_blendv_pd(tx, _mm256_broadcast_sd(&r.t[0]), laned);
-      ty = _mm256_blendv_pd(ty, _mm256_broadcast_sd(&r.t[1]), laned);
-      tz = _mm256_blendv_pd(tz, _mm256_broadcast_sd(&r.t[2]), laned);
-      dx = _mm256_blendv_pd(dx, _mm256_broadcast_sd(&r.dt[0]), laned);
-      dy = _mm256_blendv_pd(dy, _mm256_broadcast_sd(&r.dt[1]), laned);
-      dz = _mm256_blendv_pd(dz, _mm256_broadcast_sd(&r.dt[2]), laned);
-      sx = _mm256_blendv_epi8(sx, _mm256_set1_epi64x(r.stride[0]), lane);
-      sy = _mm256_blendv_epi8(sy, _mm256_set1_epi64x(r.stride[1]), lane);
-      sz = _mm256_blendv_epi8(sz, _mm256_set1_epi64x(r.stride[2]), lane);
+      tx = _mm256_blendv_pd(tx, _mm256_broadcast_sd(&q.t[0][r]), laned);
+      ty = _mm256_blendv_pd(ty, _mm256_broadcast_sd(&q.t[1][r]), laned);
+      tz = _mm256_blendv_pd(tz, _mm256_broadcast_sd(&q.t[2][r]), laned);
+      dx = _mm256_blendv_pd(dx, _mm256_broadcast_sd(&q.dt[0][r]), laned);
+      dy = _mm256_blendv_pd(dy, _mm256_broadcast_sd(&q.dt[1][r]), laned);
+      dz = _mm256_blendv_pd(dz, _mm256_broadcast_sd(&q.dt[2][r]), laned);
+      sx = _mm256_blendv_epi8(sx, _mm256_set1_epi64x(q.stride[0][r]), lane);
+      sy = _mm256_blendv_epi8(sy, _mm256_set1_epi64x(q.stride[1][r]), lane);
+      sz = _mm256_blendv_epi8(sz, _mm256_set1_epi64x(q.stride[2][r]), lane);
       bit = _mm256_blendv_epi8(bit, _mm256_set1_epi64x(origin_bit), lane);
-      rem = _mm256_blendv_epi8(rem, _mm256_set1_epi64x(r.total), lane);
+      rem = _mm256_blendv_epi8(rem, _mm256_set1_epi64x(q.total[r]), lane);
       idle &= idle - 1u;
     }
     if (idle != 0) break;  // the queue is empty
@@ -371,20 +407,21 @@ REVISIT_AVX512 unsigned idle_lanes(const RaySet8& s) {
   return _mm512_testn_epi64_mask(s.rem, s.rem);
 }
 
-// The lanes in k take ray r, starting at the origin voxel (masked broadcasts).
-template <class Ray>
-REVISIT_AVX512 void give_ray(RaySet8& s, __mmask8 k, const Ray& r, long long origin_bit) {
-  s.tx = _mm512_mask_broadcastsd_pd(s.tx, k, _mm_load_sd(&r.t[0]));
-  s.ty = _mm512_mask_broadcastsd_pd(s.ty, k, _mm_load_sd(&r.t[1]));
-  s.tz = _mm512_mask_broadcastsd_pd(s.tz, k, _mm_load_sd(&r.t[2]));
-  s.dx = _mm512_mask_broadcastsd_pd(s.dx, k, _mm_load_sd(&r.dt[0]));
-  s.dy = _mm512_mask_broadcastsd_pd(s.dy, k, _mm_load_sd(&r.dt[1]));
-  s.dz = _mm512_mask_broadcastsd_pd(s.dz, k, _mm_load_sd(&r.dt[2]));
-  s.sx = _mm512_mask_set1_epi64(s.sx, k, r.stride[0]);
-  s.sy = _mm512_mask_set1_epi64(s.sy, k, r.stride[1]);
-  s.sz = _mm512_mask_set1_epi64(s.sz, k, r.stride[2]);
+// The lanes in k take queued ray r of q, starting at the origin voxel (masked broadcasts).
+template <class Queue>
+REVISIT_AVX512 void give_ray(RaySet8& s, __mmask8 k, const Queue& q, std::uint32_t r,
+                             long long origin_bit) {
+  s.tx = _mm512_mask_broadcastsd_pd(s.tx, k, _mm_load_sd(&q.t[0][r]));
+  s.ty = _mm512_mask_broadcastsd_pd(s.ty, k, _mm_load_sd(&q.t[1][r]));
+  s.tz = _mm512_mask_broadcastsd_pd(s.tz, k, _mm_load_sd(&q.t[2][r]));
+  s.dx = _mm512_mask_broadcastsd_pd(s.dx, k, _mm_load_sd(&q.dt[0][r]));
+  s.dy = _mm512_mask_broadcastsd_pd(s.dy, k, _mm_load_sd(&q.dt[1][r]));
+  s.dz = _mm512_mask_broadcastsd_pd(s.dz, k, _mm_load_sd(&q.dt[2][r]));
+  s.sx = _mm512_mask_set1_epi64(s.sx, k, q.stride[0][r]);
+  s.sy = _mm512_mask_set1_epi64(s.sy, k, q.stride[1][r]);
+  s.sz = _mm512_mask_set1_epi64(s.sz, k, q.stride[2][r]);
   s.bit = _mm512_mask_set1_epi64(s.bit, k, origin_bit);
-  s.rem = _mm512_mask_set1_epi64(s.rem, k, r.total);
+  s.rem = _mm512_mask_set1_epi64(s.rem, k, q.total[r]);
 }
 
 // One step of every lane: mark the current voxel in the linear miss bitmap, then VoxelRay's
@@ -428,6 +465,7 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch51
   static_assert(kSets == 1 || kSets == 2, "one or two register sets");
   static_assert(8 * kSets <= kLaneCount, "the lanes' arrays hold every lane");
   const std::uint32_t n = take_queue();
+  const LocalQueue& q = *local_queue_;
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
@@ -441,13 +479,13 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch51
   for (;;) {
     // Idle lanes take the next queued rays with steps; the walk runs while every lane has one.
     while (idle != 0) {
-      const LocalRay* const ray = next_ray_with_steps(&next, n);
-      if (ray == nullptr) break;
+      if (next == n) break;
+      const std::uint32_t r = next_queued(&next, n);
       const unsigned lowest = idle & (0u - idle);
       if (kSets == 1 || (lowest & 0xFFu) != 0) {
-        give_ray(s0, static_cast<__mmask8>(lowest), *ray, origin_bit);
+        give_ray(s0, static_cast<__mmask8>(lowest), q, r, origin_bit);
       } else if constexpr (kSets == 2) {
-        give_ray(s1, static_cast<__mmask8>(lowest >> 8), *ray, origin_bit);
+        give_ray(s1, static_cast<__mmask8>(lowest >> 8), q, r, origin_bit);
       }
       idle &= idle - 1u;
     }
@@ -483,7 +521,18 @@ void DynamicMap::trace_local_batch(bool /*finish*/) {
   const std::uint32_t n = local_queued_;
   local_queued_ = 0;
   local_scan_all_ = true;
-  for (std::uint32_t i = 0; i < n; ++i) trace_local_resume(local_rays_[i], local_origin_bit());
+  const LocalQueue& q = *local_queue_;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    LocalRay r;
+    for (int a = 0; a < 3; ++a) {
+      r.t[a] = q.t[a][i];
+      r.dt[a] = q.dt[a][i];
+      r.left[a] = q.total[i] + 1;  // no kNever: the kernels' stepping, exact for clear ends
+      r.stride[a] = q.stride[a][i];
+    }
+    r.total = q.total[i];
+    trace_local_resume(r, local_origin_bit());
+  }
 }
 #endif
 
