@@ -255,7 +255,7 @@ void DynamicMap::finish_lanes(int lanes) {
 // kEndClearance / |d| later in t than any crossing still to come (queue_local hands rays whose end
 // is closer to a crossing to the exact scalar walk), and the doubles' rounding over a ray is
 // below 1e-12, so it is never the smallest before the steps run out. That spares per-axis step
-// counts (W1-small: 626 instead of 783 instructions per point under callgrind). The branch-free
+// counts (W1-small: 741 instead of 928 instructions per point under callgrind). The branch-free
 // choice is what pays: the scalar loop's time is in mispredicted axis choices. Steps left are
 // counted down in a register, and a lane whose ray ends takes the next queued ray in place (a
 // broadcast blended into that lane), so the other lanes run on without a store and reload. Lanes
