@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <string>
 
 #include "cli_runner.hpp"
@@ -31,6 +32,22 @@ TEST_F(CliExplore, AShortMissionWritesItsOutputsAndSummarisesThem) {
   EXPECT_NE(o.out.find("regions visited: centre "), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("west "), std::string::npos) << o.out;
   EXPECT_NE(o.out.find(" (dynamic)"), std::string::npos) << o.out;
+}
+
+TEST_F(CliExplore, TheReportShowsItsNumbersWithFixedDecimals) {
+  const CliOutcome o =
+      run_cli("explore --world four-rooms-dynamic --sessions 2 --out '" + path("out") + "'");
+  ASSERT_EQ(o.exit_code, 0) << o.out;
+  const std::string report = tmp_.read("out/report.md");
+  for (
+      const char* line :
+      {R"(\| return home \| [0-9]+\.[0-9]% \|)",
+       R"(\| session, mean \| [0-9]+\.[0-9] s \([0-9]+\.[0-9] s exploring\), [0-9]+\.[0-9] m flown \|)",
+       R"(\| replan time \(ms, thread CPU time\) \| median [0-9]+\.[0-9], p99 [0-9]+\.[0-9], max [0-9]+\.[0-9] over )",
+       R"(\| Brier score p_fo / p_of \| [0-9]\.[0-9]{3} / [0-9]\.[0-9]{3} \|)",
+       R"(\| west \(dynamic objects\) \| [01]\.[0-9]{2} \| [01]\.[0-9]{2} \|)"}) {
+    EXPECT_TRUE(std::regex_search(report, std::regex(line))) << line << "\n" << report;
+  }
 }
 
 TEST_F(CliExplore, WithoutAFlagOrParameterFileTheDynamicGainIsRevisits) {

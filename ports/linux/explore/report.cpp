@@ -18,6 +18,15 @@ std::string num(double v) {
   return buf;
 }
 
+// A number for a person to read in report.md: a fixed number of decimals (the JSON and CSV keep
+// num()'s six significant digits).
+std::string fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
 std::string quote(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
@@ -242,48 +251,51 @@ std::vector<std::pair<std::string, std::string>> write_mission_outputs(
     f << "| | |\n|---|---|\n";
     f << "| sessions | " << r.sessions << " |\n";
     f << "| collisions | " << r.collisions << " |\n";
-    f << "| return home | " << num(100.0 * r.return_home_rate) << "% |\n";
+    f << "| return home | " << fixed(100.0 * r.return_home_rate, 1) << "% |\n";
     const SessionMeans means = session_means(r.records);
-    f << "| session, mean | " << num(means.duration_s) << " s (" << num(means.explore_s)
-      << " s exploring), " << num(means.distance_m) << " m flown |\n";
+    f << "| session, mean | " << fixed(means.duration_s, 1) << " s (" << fixed(means.explore_s, 1)
+      << " s exploring), " << fixed(means.distance_m, 1) << " m flown |\n";
     f << "| change-detection latency (sessions: whole sessions before the one that re-observed "
          "the box, plus the share of that session flown until it did) | median "
-      << (l.count ? num(l.median) : "-") << ", p90 " << (l.count ? num(l.p90) : "-") << " over "
-      << l.count << " changes (" << r.unresolved_changes << " not yet re-observed) |\n";
+      << (l.count ? fixed(l.median, 2) : "-") << ", p90 " << (l.count ? fixed(l.p90, 2) : "-")
+      << " over " << l.count << " changes (" << r.unresolved_changes << " not yet re-observed) |\n";
     f << "| the same in whole sessions (1 = re-observed in the first session after the change) | "
          "median "
-      << (lw.count ? num(lw.median) : "-") << ", p90 " << (lw.count ? num(lw.p90) : "-") << " |\n";
+      << (lw.count ? fixed(lw.median, 2) : "-") << ", p90 " << (lw.count ? fixed(lw.p90, 2) : "-")
+      << " |\n";
     if (!r.latencies_by_box.empty()) {
       f << "| the same by box (median sessions, changes) |";
       for (const auto& [name, values] : r.latencies_by_box) {
         const Summary b = summarise(values);
-        f << " " << name << " " << (b.count ? num(b.median) : "-") << " (" << b.count << ")";
+        f << " " << name << " " << (b.count ? fixed(b.median, 2) : "-") << " (" << b.count << ")";
       }
       f << " |\n";
     }
     f << "| staleness (share of known voxels wrong at session start, mean) | "
-      << num(r.staleness_mean) << " |\n";
-    f << "| Brier score p_fo / p_of | " << num(r.brier_fo) << " / " << num(r.brier_of) << " |\n";
-    f << "| replan time (ms, thread CPU time) | median " << num(p.median) << ", p99 " << num(p.p99)
-      << ", max " << num(p.max) << " over " << p.count << " replans";
+      << fixed(r.staleness_mean, 3) << " |\n";
+    f << "| Brier score p_fo / p_of | " << fixed(r.brier_fo, 3) << " / " << fixed(r.brier_of, 3)
+      << " |\n";
+    f << "| replan time (ms, thread CPU time) | median " << fixed(p.median, 1) << ", p99 "
+      << fixed(p.p99, 1) << ", max " << fixed(p.max, 1) << " over " << p.count << " replans";
     if (r.term_grid_too_small > 0) {
       f << " (" << r.term_grid_too_small
         << " of them read the map's blocks: the world is larger than gain.term_grid_voxels)";
     }
     f << " |\n";
-    f << "| wall time | " << num(r.wall_time_s) << " s |\n\n";
+    f << "| wall time | " << fixed(r.wall_time_s, 1) << " s |\n\n";
     f << "## Regions (share of sessions in which at least half of the region was observed)\n\n";
     f << "| region | visitation rate | mean voxel visitation |\n|---|---|---|\n";
     for (const auto& [name, rate] : r.regions) {
       const auto v = r.region_voxel_rates.find(name);
       f << "| " << name << (name == r.dynamic_region ? " (dynamic objects)" : "") << " | "
-        << num(rate) << " | " << (v == r.region_voxel_rates.end() ? "" : num(v->second)) << " |\n";
+        << fixed(rate, 2) << " | " << (v == r.region_voxel_rates.end() ? "" : fixed(v->second, 2))
+        << " |\n";
     }
     f << "\nMean voxel visitation: the share of sessions in which each voxel of the region was "
          "observed, averaged over the region (the heat map's colour, averaged).\n";
     f << "\n";
     if (plotted) {
-      f << "## Visitation (horizontal slice at z = " << num(r.slice.z) << " m)\n\n";
+      f << "## Visitation (horizontal slice at z = " << fixed(r.slice.z, 2) << " m)\n\n";
       f << "![visitation](visitation.png)\n\n";
       f << "## Learned transition probabilities\n\n![p_fo](p_fo.png) ![p_of](p_of.png)\n\n";
     } else {
