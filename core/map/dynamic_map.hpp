@@ -248,6 +248,9 @@ class DynamicMap final : public OccupancyQuery {
   unsigned queue_local8(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
   void commit_lanes(unsigned lanes, unsigned with_steps, int width, const std::int32_t* kb);
+  void note_local_ends4(unsigned lanes, const std::int32_t* kx, const std::int32_t* ky,
+                        const std::int32_t* kz);
+  void merge_local_box_lanes();
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);
@@ -318,6 +321,9 @@ class DynamicMap final : public OccupancyQuery {
   // it, so the flush reads only its rows of the bitmap.
   std::int32_t local_box_lo_[3] = {0, 0, 0};
   std::int32_t local_box_hi_[3] = {0, 0, 0};
+  // The SIMD set-ups' part of that box in y and z (the flush's rows), per lane of four: y lo,
+  // y hi, z lo, z hi; merged into local_box_* when the flush reads the bitmap.
+  std::int32_t local_box_lanes_[4][4] = {};
   std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;

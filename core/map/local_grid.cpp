@@ -28,6 +28,10 @@ bool DynamicMap::begin_local_scan(const double a[3], const std::int32_t ka[3]) {
   }
   local_lz_ = static_cast<std::uint32_t>(ka[2] & 7);
   for (int i = 0; i < 3; ++i) local_box_lo_[i] = local_box_hi_[i] = ka[i];
+  for (int l = 0; l < 4; ++l) {
+    local_box_lanes_[0][l] = local_box_lanes_[1][l] = ka[1];
+    local_box_lanes_[2][l] = local_box_lanes_[3][l] = ka[2];
+  }
   local_m0_ = std::uint64_t{1} << ((ka[0] & 7) + 8 * (ka[1] & 7));
   const std::uint32_t c = static_cast<std::uint32_t>(local_half_blocks_);
   local_origin_ = c + local_dim_ * (c + local_dim_ * c);
@@ -203,6 +207,19 @@ void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t bit) {
   r.total = 0;
 }
 
+void DynamicMap::merge_local_box_lanes() {
+  for (int l = 0; l < 4; ++l) {
+    local_box_lo_[1] =
+        local_box_lanes_[0][l] < local_box_lo_[1] ? local_box_lanes_[0][l] : local_box_lo_[1];
+    local_box_hi_[1] =
+        local_box_lanes_[1][l] > local_box_hi_[1] ? local_box_lanes_[1][l] : local_box_hi_[1];
+    local_box_lo_[2] =
+        local_box_lanes_[2][l] < local_box_lo_[2] ? local_box_lanes_[2][l] : local_box_lo_[2];
+    local_box_hi_[2] =
+        local_box_lanes_[3][l] > local_box_hi_[2] ? local_box_lanes_[3][l] : local_box_hi_[2];
+  }
+}
+
 std::int64_t DynamicMap::local_origin_bit() const {
   const std::int64_t g = local_edge_;
   return static_cast<std::int64_t>(local_origin_voxel_[0]) +
@@ -258,6 +275,7 @@ void DynamicMap::flush_local() {
       return ((touched[bx >> 6] >> (bx & 63)) & 1u) != 0;
     };
     // Only the rows of blocks the scan's rays can have reached.
+    merge_local_box_lanes();
     const std::uint32_t by_lo = static_cast<std::uint32_t>((local_box_lo_[1] >> 3) - local_lo_[1]);
     const std::uint32_t by_hi = static_cast<std::uint32_t>((local_box_hi_[1] >> 3) - local_lo_[1]);
     const std::uint32_t bz_lo = static_cast<std::uint32_t>((local_box_lo_[2] >> 3) - local_lo_[2]);

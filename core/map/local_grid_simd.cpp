@@ -17,13 +17,61 @@ using namespace detail;  // NOLINT(google-build-using-namespace): the implementa
 __attribute__((always_inline)) inline void DynamicMap::commit_lanes(unsigned lanes,
                                                                     unsigned with_steps, int width,
                                                                     const std::int32_t* kb) {
-  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
-    const int l = __builtin_ctz(rest);
-    const std::int32_t end[3] = {kb[l], kb[width + l], kb[2 * width + l]};
-    note_local_end(end, true);
+  for (int g = 0; g < width; g += 4) {
+    note_local_ends4((lanes >> g) & 15u, kb + g, kb + width + g, kb + 2 * width + g);
   }
   local_queued_ += static_cast<std::uint32_t>(__builtin_popcount(with_steps));
   if (local_queued_ >= kLocalBatch) trace_local_batch(false);
+}
+
+// note_local_end for the ends of four lanes (those in lanes), with the indices computed side by
+// side: the box in y and z grows lane by lane (local_box_lanes_), the hits are marked.
+__attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends4(unsigned lanes,
+                                                                           const std::int32_t* kx,
+                                                                           const std::int32_t* ky,
+                                                                           const std::int32_t* kz) {
+  if (lanes == 0) return;
+  const __m128i bits = _mm_set_epi32(8, 4, 2, 1);
+  const __m128i in =
+      _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(lanes)), bits), bits);
+  const __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ky));
+  const __m128i z = _mm_loadu_si128(reinterpret_cast<const __m128i*>(kz));
+  __m128i* const box = reinterpret_cast<__m128i*>(local_box_lanes_);
+  const __m128i box_ylo = _mm_loadu_si128(box + 0);
+  const __m128i box_yhi = _mm_loadu_si128(box + 1);
+  const __m128i box_zlo = _mm_loadu_si128(box + 2);
+  const __m128i box_zhi = _mm_loadu_si128(box + 3);
+  _mm_storeu_si128(box + 0, _mm_min_epi32(box_ylo, _mm_blendv_epi8(box_ylo, y, in)));
+  _mm_storeu_si128(box + 1, _mm_max_epi32(box_yhi, _mm_blendv_epi8(box_yhi, y, in)));
+  _mm_storeu_si128(box + 2, _mm_min_epi32(box_zlo, _mm_blendv_epi8(box_zlo, z, in)));
+  _mm_storeu_si128(box + 3, _mm_max_epi32(box_zhi, _mm_blendv_epi8(box_zhi, z, in)));
+  // mark_local_hit's indices: block (x >> 3) + dim ((y >> 3) + dim (z >> 3)) of the grid
+  // coordinates, word z & 7 of its hits, bit (x & 7) | (y & 7) << 3.
+  const __m128i gx = _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(kx)),
+                                   _mm_set1_epi32(8 * local_lo_[0]));
+  const __m128i gy = _mm_sub_epi32(y, _mm_set1_epi32(8 * local_lo_[1]));
+  const __m128i gz = _mm_sub_epi32(z, _mm_set1_epi32(8 * local_lo_[2]));
+  const __m128i dim = _mm_set1_epi32(static_cast<int>(local_dim_));
+  const __m128i seven = _mm_set1_epi32(7);
+  const __m128i block = _mm_add_epi32(
+      _mm_srli_epi32(gx, 3),
+      _mm_mullo_epi32(
+          dim, _mm_add_epi32(_mm_srli_epi32(gy, 3), _mm_mullo_epi32(dim, _mm_srli_epi32(gz, 3)))));
+  alignas(16) std::uint32_t blocks[4];
+  alignas(16) std::uint32_t words[4];
+  alignas(16) std::uint32_t shifts[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(blocks), block);
+  _mm_store_si128(reinterpret_cast<__m128i*>(words),
+                  _mm_add_epi32(_mm_slli_epi32(block, 3), _mm_and_si128(gz, seven)));
+  _mm_store_si128(
+      reinterpret_cast<__m128i*>(shifts),
+      _mm_or_si128(_mm_and_si128(gx, seven), _mm_slli_epi32(_mm_and_si128(gy, seven), 3)));
+  std::uint64_t* const hits = local_masks_ + local_hit_words_;
+  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
+    const int l = __builtin_ctz(rest);
+    hits[words[l]] |= std::uint64_t{1} << shifts[l];
+    local_dirty_[blocks[l]] = 1;
+  }
 }
 
 namespace {
