@@ -38,6 +38,7 @@ struct Layout {
 constexpr std::uint64_t kMaxLocalBlocks = 1u << 24;  // so at most 256 blocks per edge
 // Per block of the dense grid: miss and hit masks, list entry, dirty flag.
 constexpr std::size_t kLocalBytesPerBlock = 16 * sizeof(std::uint64_t) + sizeof(std::uint32_t) + 1;
+constexpr std::size_t kSpareWords = 8;  // after the grid's masks: what waiting SIMD lanes mark
 
 Layout layout_of(const MapConfig& c) {
   Layout l;
@@ -74,6 +75,7 @@ Layout layout_of(const MapConfig& c) {
                   (std::uint64_t{l.scan_capacity} + 1) * DynamicMap::kScanBlockBytes +
                   std::uint64_t{l.cache_size} * (sizeof(std::uint64_t) + sizeof(std::uint32_t)) +
                   local_blocks * kLocalBytesPerBlock + std::uint64_t{l.local_dim} * 64 +
+                  (local_blocks != 0 ? kSpareWords * sizeof(std::uint64_t) : 0) +
                   (local_blocks != 0 ? kLocalQueueBytes + kLocalLanesBytes : 0);
   l.total_bytes = std::uint64_t{c.block_capacity} * kBytesPerBlock + l.fixed_bytes + 12 * kAlign;
   if (l.total_bytes > static_cast<std::uint64_t>(~std::size_t{0})) return l;
@@ -146,9 +148,10 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   cache_keys_ = l.cache_size != 0 ? arena.take_array<std::uint64_t>(l.cache_size) : nullptr;
   cache_slots_ = l.cache_size != 0 ? arena.take_array<std::uint32_t>(l.cache_size) : nullptr;
   const std::size_t local_blocks = std::size_t{l.local_dim} * l.local_dim * l.local_dim;
-  local_masks_ = local_blocks != 0 ? static_cast<std::uint64_t*>(arena.take(
-                                         local_blocks * 16 * sizeof(std::uint64_t), kAlign))
-                                   : nullptr;
+  local_masks_ = local_blocks != 0
+                     ? static_cast<std::uint64_t*>(arena.take(
+                           (local_blocks * 16 + kSpareWords) * sizeof(std::uint64_t), kAlign))
+                     : nullptr;
   local_list_ = local_blocks != 0 ? arena.take_array<std::uint32_t>(local_blocks) : nullptr;
   local_dirty_ = local_blocks != 0 ? arena.take_array<std::uint8_t>(local_blocks) : nullptr;
   local_row_ =

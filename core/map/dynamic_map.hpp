@@ -261,6 +261,7 @@ class DynamicMap final : public OccupancyQuery {
   static std::uint32_t next_queued(std::uint32_t* next, std::uint32_t n);
   void trace_local_resume(LocalRay& r, std::int64_t bit);
   std::int64_t local_origin_bit() const;
+  std::int64_t local_spare_bit() const { return static_cast<std::int64_t>(local_hit_words_) * 128; }
   void mark_local_hit(std::int64_t x, std::int64_t y, std::int64_t z);
   void flush_local();
   void flush_scan();
@@ -294,8 +295,9 @@ class DynamicMap final : public OccupancyQuery {
   // Dense per-scan grid (MapConfig::local_range_m): local_dim_^3 blocks, block (x, y, z) of the
   // cube at index x + dim * (y + dim * z); the cube's first block is local_lo_ (block
   // coordinates) during a scan. local_masks_ holds 8 * dim^3 words of misses, then as many of
-  // hits (8 per block, word z % 8, bit x % 8 + 8 (y % 8)). The misses are 8 words per block in
-  // that layout for the scalar loop (which flags and lists touched blocks), or one linear bitmap
+  // hits (8 per block, word z % 8, bit x % 8 + 8 (y % 8)), then a spare line that a SIMD lane
+  // waiting for its next ray marks (local_spare_bit: never read). The misses are 8 words per block
+  // in that layout for the scalar loop (which flags and lists touched blocks), or one linear bitmap
   // for the SIMD kernel: grid voxel (x, y, z) at bit x + G (y + G z), G = 8 * dim, so that a step
   // along an axis is one add.
   std::uint64_t* local_masks_ = nullptr;

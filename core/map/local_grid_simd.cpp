@@ -405,6 +405,7 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
 // the set1 intrinsics); the kernel initialises everything it reads.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
 #endif
 namespace {
 
@@ -450,9 +451,9 @@ REVISIT_AVX512 void store_set(const RaySet8& s, Lanes& L, int first) {
   _mm512_storeu_si512(L.rem + first, s.rem);
 }
 
-// The lanes without a ray (steps left 0).
+// The lanes without a ray (steps left 0, or below while a lane waits for its refill).
 REVISIT_AVX512 unsigned idle_lanes(const RaySet8& s) {
-  return _mm512_testn_epi64_mask(s.rem, s.rem);
+  return _mm512_cmple_epi64_mask(s.rem, _mm512_setzero_si512());
 }
 
 // The lanes in k take queued ray r of q, starting at the origin voxel (masked broadcasts).
@@ -522,6 +523,11 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch51
   RaySet8 s0, s1;
   load_set(s0, L, 0);
   if constexpr (kSets == 2) load_set(s1, L, 8);
+  // Sixteen lanes wait for a second idle lane before they refill (W1-small 24.2 against 22.6
+  // Mpts/s: half the loop exits, each a mispredicted branch and a restart, for 2.8 % of idle
+  // lane steps); an idle lane meanwhile marks the spare word after the hits. Eight lanes are
+  // faster refilled at once (18.5 against 17.9).
+  const __m512i idle_bit = _mm512_set1_epi64(local_spare_bit());
   unsigned idle = idle_lanes(s0);
   if constexpr (kSets == 2) idle |= idle_lanes(s1) << 8;
   for (;;) {
@@ -530,11 +536,8 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch51
       if (next == n) break;
       const std::uint32_t r = next_queued(&next, n);
       const unsigned lowest = idle & (0u - idle);
-      if (kSets == 1 || (lowest & 0xFFu) != 0) {
-        give_ray(s0, static_cast<__mmask8>(lowest), q, r, origin_bit);
-      } else if constexpr (kSets == 2) {
-        give_ray(s1, static_cast<__mmask8>(lowest >> 8), q, r, origin_bit);
-      }
+      give_ray(s0, static_cast<__mmask8>(lowest), q, r, origin_bit);
+      if constexpr (kSets == 2) give_ray(s1, static_cast<__mmask8>(lowest >> 8), q, r, origin_bit);
       idle &= idle - 1u;
     }
     if (idle != 0) break;  // the queue is empty
@@ -542,10 +545,17 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch51
       step_set(s0, lin);
       idle = idle_lanes(s0);
       if constexpr (kSets == 2) {
+        s0.bit = _mm512_mask_mov_epi64(s0.bit, static_cast<__mmask8>(idle), idle_bit);
         step_set(s1, lin);
-        idle |= idle_lanes(s1) << 8;
+        const unsigned idle1 = idle_lanes(s1);
+        s1.bit = _mm512_mask_mov_epi64(s1.bit, static_cast<__mmask8>(idle1), idle_bit);
+        idle |= idle1 << 8;
       }
-    } while (idle == 0);
+    } while (kSets == 2 ? (idle & (idle - 1u)) == 0 : idle == 0);
+  }
+  if constexpr (kSets == 2) {
+    s0.rem = _mm512_max_epi64(s0.rem, _mm512_setzero_si512());  // a waiting lane: no ray, 0
+    s1.rem = _mm512_max_epi64(s1.rem, _mm512_setzero_si512());
   }
   store_set(s0, L, 0);
   if constexpr (kSets == 2) store_set(s1, L, 8);

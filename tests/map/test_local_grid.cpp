@@ -358,10 +358,11 @@ TEST(LocalGrid, GridMemoryIsCountedInBytesInUse) {
   test::OwnedMap plain(grid_config(0.0f));
   test::OwnedMap dense(grid_config(2.0f));
   // 2 m at 0.1 m: h = 21 voxels, 2 * 3 + 1 = 7 blocks per edge, 343 blocks of 133 bytes, the
-  // flush's row of 7 blocks' miss words (448 bytes), and the SIMD kernels' queue (room for
-  // 256 + 8 rays of 10 values of 8 bytes) and their 16 lanes (11 values of 8 bytes each: two
-  // AVX-512 registers' worth, the first 4 for AVX2).
-  const std::size_t grid = 343u * 133u + 7u * 64u + 264u * 80u + 16u * 11u * 8u;
+  // flush's row of 7 blocks' miss words (448 bytes), the spare line that waiting lanes mark (64
+  // bytes), and the SIMD kernels' queue (room for 256 + 8 rays of 10 values of 8 bytes) and
+  // their 16 lanes (11 values of 8 bytes each: two AVX-512 registers' worth, the first 4 for
+  // AVX2).
+  const std::size_t grid = 343u * 133u + 7u * 64u + 64u + 264u * 80u + 16u * 11u * 8u;
   EXPECT_EQ(dense.map.stats().bytes_in_use - plain.map.stats().bytes_in_use, grid);
   EXPECT_EQ(
       DynamicMap::required_bytes(grid_config(2.0f)) - DynamicMap::required_bytes(grid_config(0.0f)),
