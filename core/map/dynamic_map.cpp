@@ -384,9 +384,10 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   origin_entry_ = kNone;
   const bool local = begin_local_scan(a, ka);
   const double reach = local_reach_;
-  // An uncut ray is no longer than max range; with max range <= local_range_m its end voxel is
-  // then at most ceil(local_range_m / res) voxels from the origin's per axis: float rounding of
-  // the length and of dx, dy, dz (relative 1e-6 at most) stays far below the grid's 1-voxel margin.
+  // An uncut ray is no longer than max range, and a cut one ends max range from the origin; with
+  // max range <= local_range_m either end voxel is then at most ceil(local_range_m / res) voxels
+  // from the origin's per axis: float rounding of the length, the cut and dx, dy, dz (relative
+  // 1e-6 at most) stays far below the grid's 1-voxel margin.
   const bool uncut_fit = local && max_range_m <= config_.local_range_m;
   // A finite length in (0, max range] needs none of the checks below: the point is finite, not the
   // origin, and its ray is not cut.
@@ -463,9 +464,9 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   std::size_t i = 0;
 #if defined(REVISIT_MAP_AVX2)
   if (local_simd_ && uncut_fit) {
-    // Eight (AVX-512) or four points at a time: the rays with a direct length are queued by the
-    // SIMD set-up, the others take the general path (the queue's order does not change the kernel's
-    // result).
+    // Eight (AVX-512) or four points at a time: the rays with a direct length or cut at max range
+    // are queued by the SIMD set-up, the others take the general path (the queue's order does not
+    // change the kernel's result).
     const float o[3] = {origin.x(), origin.y(), origin.z()};
     alignas(32) float px[8], py[8], pz[8];
     // Eight points at a time with AVX-512, then four.

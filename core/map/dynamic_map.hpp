@@ -247,9 +247,10 @@ class DynamicMap final : public OccupancyQuery {
                         const float* px, const float* py, const float* pz, float limit);
   unsigned queue_local8(const float o[3], const double a[3], const std::int32_t ka[3],
                         const float* px, const float* py, const float* pz, float limit);
-  void commit_lanes(unsigned lanes, unsigned with_steps, int width, const std::int32_t* kb);
-  void note_local_ends4(unsigned lanes, const std::int32_t* kx, const std::int32_t* ky,
-                        const std::int32_t* kz);
+  void commit_lanes(unsigned lanes, unsigned hits, unsigned with_steps, int width,
+                    const std::int32_t* kb);
+  void note_local_ends4(unsigned lanes, unsigned hits, const std::int32_t* kx,
+                        const std::int32_t* ky, const std::int32_t* kz);
   void merge_local_box_lanes();
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);

@@ -1,5 +1,6 @@
 // DynamicMap's dense-grid SIMD kernels (x86-64 GCC/Clang: AVX2 set-up and four lanes, AVX-512
 // eight lanes); elsewhere the scalar loop of local_grid.cpp.
+#include <cfloat>
 #include <cstring>
 
 #include "core/map/dynamic_map.hpp"
@@ -12,21 +13,23 @@ using namespace detail;  // NOLINT(google-build-using-namespace): the implementa
 
 #if defined(REVISIT_MAP_AVX2)
 // After a set-up stored the lanes with steps (with_steps) at the queue's end: the ends of every
-// queued lane (lanes) are noted, and a full queue is traced. kb: [3][width], lane l of axis i at
-// i * width + l.
-__attribute__((always_inline)) inline void DynamicMap::commit_lanes(unsigned lanes,
+// queued lane (lanes) are noted, those of the uncut ones (hits) as hits, and a full queue is
+// traced. kb: [3][width], lane l of axis i at i * width + l.
+__attribute__((always_inline)) inline void DynamicMap::commit_lanes(unsigned lanes, unsigned hits,
                                                                     unsigned with_steps, int width,
                                                                     const std::int32_t* kb) {
   for (int g = 0; g < width; g += 4) {
-    note_local_ends4((lanes >> g) & 15u, kb + g, kb + width + g, kb + 2 * width + g);
+    note_local_ends4((lanes >> g) & 15u, (hits >> g) & 15u, kb + g, kb + width + g,
+                     kb + 2 * width + g);
   }
   local_queued_ += static_cast<std::uint32_t>(__builtin_popcount(with_steps));
   if (local_queued_ >= kLocalBatch) trace_local_batch(false);
 }
 
-// note_local_end for the ends of four lanes (those in lanes), with the indices computed side by
-// side: the box in y and z grows lane by lane (local_box_lanes_), the hits are marked.
+// note_local_end for the ends of four lanes (those in lanes; hits: those whose end is a hit), with
+// the indices computed side by side: the box in y and z grows lane by lane (local_box_lanes_).
 __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends4(unsigned lanes,
+                                                                           unsigned hits,
                                                                            const std::int32_t* kx,
                                                                            const std::int32_t* ky,
                                                                            const std::int32_t* kz) {
@@ -66,10 +69,10 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends4(unsig
   _mm_store_si128(
       reinterpret_cast<__m128i*>(shifts),
       _mm_or_si128(_mm_and_si128(gx, seven), _mm_slli_epi32(_mm_and_si128(gy, seven), 3)));
-  std::uint64_t* const hits = local_masks_ + local_hit_words_;
-  for (unsigned rest = lanes; rest != 0; rest &= rest - 1u) {
+  std::uint64_t* const hit_masks = local_masks_ + local_hit_words_;
+  for (unsigned rest = hits; rest != 0; rest &= rest - 1u) {
     const int l = __builtin_ctz(rest);
-    hits[words[l]] |= std::uint64_t{1} << shifts[l];
+    hit_masks[words[l]] |= std::uint64_t{1} << shifts[l];
     local_dirty_[blocks[l]] = 1;
   }
 }
@@ -91,24 +94,45 @@ __attribute__((target("avx2"))) inline __m256i compress4(__m256i v, unsigned mas
 
 }  // namespace
 
-// queue_local for four points whose rays are not cut and fit the grid (length in (0, limit]): the
-// same float length and the same double expressions per lane, so the same queued rays. Returns
-// the lanes queued; the others are left to the general path.
+// queue_local for four points with a length in (0, limit] or a finite one beyond it (the ray cut
+// at limit, no hit; limit is then max range): with max range <= local_range_m both fit the grid
+// (insert_scan's uncut_fit). The same float length, cut and double expressions per lane as the
+// general path, so the same queued rays. Returns the lanes queued; the others are left to the
+// general path.
 __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[3],
                                                                   const double a[3],
                                                                   const std::int32_t ka[3],
                                                                   const float* px, const float* py,
                                                                   const float* pz, float limit) {
-  const __m128 dx = _mm_sub_ps(_mm_load_ps(px), _mm_set1_ps(o[0]));
-  const __m128 dy = _mm_sub_ps(_mm_load_ps(py), _mm_set1_ps(o[1]));
-  const __m128 dz = _mm_sub_ps(_mm_load_ps(pz), _mm_set1_ps(o[2]));
+  const __m128 x = _mm_load_ps(px);
+  const __m128 y = _mm_load_ps(py);
+  const __m128 z = _mm_load_ps(pz);
+  const __m128 ox = _mm_set1_ps(o[0]);
+  const __m128 oy = _mm_set1_ps(o[1]);
+  const __m128 oz = _mm_set1_ps(o[2]);
+  const __m128 dx = _mm_sub_ps(x, ox);
+  const __m128 dy = _mm_sub_ps(y, oy);
+  const __m128 dz = _mm_sub_ps(z, oz);
   const __m128 dist = _mm_sqrt_ps(
       _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
-  const __m128 direct = _mm_and_ps(_mm_cmp_ps(dist, _mm_setzero_ps(), _CMP_GT_OQ),
-                                   _mm_cmp_ps(dist, _mm_set1_ps(limit), _CMP_LE_OQ));
-  unsigned lanes = static_cast<unsigned>(_mm_movemask_ps(direct));
+  const __m128 lim = _mm_set1_ps(limit);
+  const __m128 direct =
+      _mm_and_ps(_mm_cmp_ps(dist, _mm_setzero_ps(), _CMP_GT_OQ), _mm_cmp_ps(dist, lim, _CMP_LE_OQ));
+  const __m128 cut = _mm_and_ps(_mm_cmp_ps(dist, lim, _CMP_GT_OQ),
+                                _mm_cmp_ps(dist, _mm_set1_ps(FLT_MAX), _CMP_LE_OQ));
+  const unsigned direct_lanes = static_cast<unsigned>(_mm_movemask_ps(direct));
+  const unsigned cut_lanes = static_cast<unsigned>(_mm_movemask_ps(cut));
+  unsigned lanes = direct_lanes | cut_lanes;
   if (lanes == 0) return 0;
-  const float* const p[3] = {px, py, pz};
+  // A cut ray ends at o + (d / |d|) * max range, in the general path's float operations.
+  alignas(16) float end[3][4];
+  _mm_store_ps(end[0],
+               _mm_blendv_ps(x, _mm_add_ps(ox, _mm_mul_ps(_mm_div_ps(dx, dist), lim)), cut));
+  _mm_store_ps(end[1],
+               _mm_blendv_ps(y, _mm_add_ps(oy, _mm_mul_ps(_mm_div_ps(dy, dist), lim)), cut));
+  _mm_store_ps(end[2],
+               _mm_blendv_ps(z, _mm_add_ps(oz, _mm_mul_ps(_mm_div_ps(dz, dist), lim)), cut));
+  const float* const p[3] = {end[0], end[1], end[2]};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
   __m256d t[3], dt[3];
@@ -170,7 +194,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
                         compress4(stride[i], with_steps));
   }
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.total + n), compress4(total, with_steps));
-  commit_lanes(lanes, with_steps, 4, &kb[0][0]);
+  commit_lanes(lanes, lanes & direct_lanes, with_steps, 4, &kb[0][0]);
   return lanes;
 }
 #endif
@@ -186,16 +210,38 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
 __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
     const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
     const float* pz, float limit) {
-  const __m256 dx = _mm256_sub_ps(_mm256_load_ps(px), _mm256_set1_ps(o[0]));
-  const __m256 dy = _mm256_sub_ps(_mm256_load_ps(py), _mm256_set1_ps(o[1]));
-  const __m256 dz = _mm256_sub_ps(_mm256_load_ps(pz), _mm256_set1_ps(o[2]));
+  const __m256 x = _mm256_load_ps(px);
+  const __m256 y = _mm256_load_ps(py);
+  const __m256 z = _mm256_load_ps(pz);
+  const __m256 ox = _mm256_set1_ps(o[0]);
+  const __m256 oy = _mm256_set1_ps(o[1]);
+  const __m256 oz = _mm256_set1_ps(o[2]);
+  const __m256 dx = _mm256_sub_ps(x, ox);
+  const __m256 dy = _mm256_sub_ps(y, oy);
+  const __m256 dz = _mm256_sub_ps(z, oz);
   const __m256 dist = _mm256_sqrt_ps(_mm256_add_ps(
       _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+  const __m256 lim = _mm256_set1_ps(limit);
   const __m256 direct = _mm256_and_ps(_mm256_cmp_ps(dist, _mm256_setzero_ps(), _CMP_GT_OQ),
-                                      _mm256_cmp_ps(dist, _mm256_set1_ps(limit), _CMP_LE_OQ));
-  unsigned lanes = static_cast<unsigned>(_mm256_movemask_ps(direct));
+                                      _mm256_cmp_ps(dist, lim, _CMP_LE_OQ));
+  const __m256 cut = _mm256_and_ps(_mm256_cmp_ps(dist, lim, _CMP_GT_OQ),
+                                   _mm256_cmp_ps(dist, _mm256_set1_ps(FLT_MAX), _CMP_LE_OQ));
+  const unsigned direct_lanes = static_cast<unsigned>(_mm256_movemask_ps(direct));
+  const unsigned cut_lanes = static_cast<unsigned>(_mm256_movemask_ps(cut));
+  unsigned lanes = direct_lanes | cut_lanes;
   if (lanes == 0) return 0;
-  const float* const p[3] = {px, py, pz};
+  // A cut ray ends at o + (d / |d|) * max range, in the general path's float operations.
+  alignas(32) float end[3][8];
+  _mm256_store_ps(
+      end[0],
+      _mm256_blendv_ps(x, _mm256_add_ps(ox, _mm256_mul_ps(_mm256_div_ps(dx, dist), lim)), cut));
+  _mm256_store_ps(
+      end[1],
+      _mm256_blendv_ps(y, _mm256_add_ps(oy, _mm256_mul_ps(_mm256_div_ps(dy, dist), lim)), cut));
+  _mm256_store_ps(
+      end[2],
+      _mm256_blendv_ps(z, _mm256_add_ps(oz, _mm256_mul_ps(_mm256_div_ps(dz, dist), lim)), cut));
+  const float* const p[3] = {end[0], end[1], end[2]};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
   __m512d t[3], dt[3];
@@ -249,7 +295,7 @@ __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
     _mm512_storeu_si512(q.stride[i] + n, _mm512_maskz_compress_epi64(with_steps, stride[i]));
   }
   _mm512_storeu_si512(q.total + n, _mm512_maskz_compress_epi64(with_steps, total));
-  commit_lanes(lanes, with_steps, 8, &kb[0][0]);
+  commit_lanes(lanes, lanes & direct_lanes, with_steps, 8, &kb[0][0]);
   return lanes;
 }
 #if defined(__GNUC__) && !defined(__clang__)

@@ -273,6 +273,39 @@ TEST(LocalGrid, RaysOfExactlyTheGridRangeStayInsideIt) {
   }
 }
 
+TEST(LocalGrid, RaysCutAtTheGridRangeStayInsideIt) {
+  // Rays cut at max range = local_range_m are queued without the per-axis test too (the SIMD
+  // set-ups cut them in float as the general path does): along axes, diagonals and at random,
+  // from just beyond the range to far beyond it, they must give the hashed path's map.
+  for (const float res : {0.1f, 0.05f, 0.01f}) {
+    for (const float far : {0.0f, 1000.0f, -4000.0f}) {
+      const float range = 8 * res + 0.37f * res;
+      test::OwnedMap dense(grid_config(range, res));
+      test::OwnedMap hashed(grid_config(0.0f, res));
+      Rng rng(78);
+      for (int scan = 0; scan < 8; ++scan) {
+        const Eigen::Vector3f o(far + rng.uniform(-1.0f, 1.0f), far + rng.uniform(-1.0f, 1.0f),
+                                rng.uniform(-1.0f, 1.0f));
+        std::vector<Eigen::Vector3f> pts;
+        for (int i = 0; i < 400; ++i) {
+          Eigen::Vector3f d(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
+                            rng.uniform(-1.0f, 1.0f));
+          if (i % 4 == 0) d = Eigen::Vector3f(0.0f, -1.0f, 0.0f);
+          if (i % 4 == 1) d = Eigen::Vector3f(1.0f, -1.0f, -1.0f);
+          const float beyond = i % 3 == 0 ? 1.01f : rng.uniform(1.01f, 100.0f);
+          pts.push_back(o + d.normalized() * (range * beyond));
+        }
+        ASSERT_EQ(dense.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
+        ASSERT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
+      }
+      EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
+      const Snapshot got = snapshot(dense.map);
+      EXPECT_EQ(got, snapshot(hashed.map)) << res << " " << far;
+      for (const auto& voxel : got) EXPECT_LT(std::get<0>(voxel.second), 0);  // cut: no hits
+    }
+  }
+}
+
 TEST(LocalGrid, TheScalarLoopAllocatesBlocksInTheOrderRaysFirstEnterThem) {
   test::OwnedMap hashed(grid_config(0.0f));
   test::OwnedMap dense(grid_config(3.0f, 0.1f, false));
