@@ -480,13 +480,11 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
         }
         const unsigned queued = width == 8 ? queue_local8(o, a, ka, px, py, pz, direct_limit)
                                            : queue_local4(o, a, ka, px, py, pz, direct_limit);
-        for (std::size_t l = 0; l < width; ++l) {
-          if (((queued >> l) & 1u) != 0) {
-            ++local_rays;
-            ++inserted;
-          } else {
-            integrate_one(i + l);
-          }
+        const unsigned n_queued = static_cast<unsigned>(__builtin_popcount(queued));
+        local_rays += n_queued;
+        inserted += n_queued;
+        for (unsigned rest = ~queued & ((1u << width) - 1u); rest != 0; rest &= rest - 1u) {
+          integrate_one(i + static_cast<std::size_t>(__builtin_ctz(rest)));
         }
       }
     }
