@@ -480,12 +480,14 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
         }
         const unsigned queued = width == 8 ? queue_local8(o, a, ka, px, py, pz, direct_limit)
                                            : queue_local4(o, a, ka, px, py, pz, direct_limit);
-        const unsigned n_queued = static_cast<unsigned>(__builtin_popcount(queued));
-        local_rays += n_queued;
-        inserted += n_queued;
+        // (Counted, not __builtin_popcount: without a popcnt target that is a libgcc call.)
+        std::size_t general = 0;
         for (unsigned rest = ~queued & ((1u << width) - 1u); rest != 0; rest &= rest - 1u) {
           integrate_one(i + static_cast<std::size_t>(__builtin_ctz(rest)));
+          ++general;
         }
+        local_rays += width - general;
+        inserted += width - general;
       }
     }
   }
