@@ -464,31 +464,31 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   std::size_t i = 0;
 #if defined(REVISIT_MAP_AVX2)
   if (local_simd_ && uncut_fit) {
-    // Eight (AVX-512) or four points at a time: the rays with a direct length or cut at max range
-    // are queued by the SIMD set-up, the others take the general path (the queue's order does not
-    // change the kernel's result).
+    // Eight points at a time (the last ones padded with the origin, which no lane takes): the
+    // rays with a direct length or cut at max range are queued by the SIMD set-ups, the others
+    // take the general path (the queue's order does not change the kernel's result).
     const float o[3] = {origin.x(), origin.y(), origin.z()};
     alignas(32) float px[8], py[8], pz[8];
-    // Eight points at a time with AVX-512, then four.
-    for (std::size_t width = local_simd_lanes_ >= 8 ? 8 : 4; width >= 4; width -= 4) {
-      for (; i + width <= count; i += width) {
-        for (std::size_t l = 0; l < width; ++l) {
-          const Eigen::Vector3f p = point_at(i + l);
-          px[l] = p.x();
-          py[l] = p.y();
-          pz[l] = p.z();
-        }
-        const unsigned queued = width == 8 ? queue_local8(o, a, ka, px, py, pz, direct_limit)
-                                           : queue_local4(o, a, ka, px, py, pz, direct_limit);
-        // (Counted, not __builtin_popcount: without a popcnt target that is a libgcc call.)
-        std::size_t general = 0;
-        for (unsigned rest = ~queued & ((1u << width) - 1u); rest != 0; rest &= rest - 1u) {
-          integrate_one(i + static_cast<std::size_t>(__builtin_ctz(rest)));
-          ++general;
-        }
-        local_rays += width - general;
-        inserted += width - general;
+    for (; i < count; i += 8) {
+      const std::size_t n = count - i < 8 ? count - i : 8;
+      for (std::size_t l = 0; l < 8; ++l) {
+        const Eigen::Vector3f p = l < n ? point_at(i + l) : origin;
+        px[l] = p.x();
+        py[l] = p.y();
+        pz[l] = p.z();
       }
+      const unsigned valid = (1u << n) - 1u;
+      const unsigned queued = local_simd_lanes_ >= 8
+                                  ? queue_local8_avx512(o, a, ka, px, py, pz, direct_limit, valid)
+                                  : queue_local8_avx2(o, a, ka, px, py, pz, direct_limit, valid);
+      // (Counted, not __builtin_popcount: without a popcnt target that is a libgcc call.)
+      std::size_t general = 0;
+      for (unsigned rest = valid & ~queued; rest != 0; rest &= rest - 1u) {
+        integrate_one(i + static_cast<std::size_t>(__builtin_ctz(rest)));
+        ++general;
+      }
+      local_rays += n - general;
+      inserted += n - general;
     }
   }
 #endif

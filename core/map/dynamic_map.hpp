@@ -243,10 +243,16 @@ class DynamicMap final : public OccupancyQuery {
   void note_local_end(const std::int32_t kb[3], bool hit_end);
   void make_local_ray(const double a[3], const double b[3], const std::int32_t ka[3],
                       const std::int32_t kb[3], LocalRay& r) const;
-  unsigned queue_local4(const float o[3], const double a[3], const std::int32_t ka[3],
-                        const float* px, const float* py, const float* pz, float limit);
-  unsigned queue_local8(const float o[3], const double a[3], const std::int32_t ka[3],
-                        const float* px, const float* py, const float* pz, float limit);
+  unsigned queue_local8_avx2(const float o[3], const double a[3], const std::int32_t ka[3],
+                             const float* px, const float* py, const float* pz, float limit,
+                             unsigned valid);
+  unsigned queue_local8_avx512(const float o[3], const double a[3], const std::int32_t ka[3],
+                               const float* px, const float* py, const float* pz, float limit,
+                               unsigned valid);
+  unsigned queue_ends4(const double a[3], const std::int32_t ka[3], const float* ex,
+                       const float* ey, const float* ez, unsigned direct, unsigned cut);
+  unsigned queue_ends8(const double a[3], const std::int32_t ka[3], const float end[3][8],
+                       unsigned direct, unsigned cut);
   void commit_lanes(unsigned lanes, unsigned hits, unsigned with_steps, int width,
                     const std::int32_t* kb);
   void note_local_ends4(unsigned lanes, unsigned hits, const std::int32_t* kx,

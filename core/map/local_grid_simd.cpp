@@ -79,6 +79,39 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends4(unsig
 
 namespace {
 
+// The set-ups' float stage for eight points: the length as the general path computes it, the
+// lanes with one in (0, limit] (*direct) and with a finite one beyond it (*cut: the ray is cut at
+// limit, which is then max range), and each lane's end: the point, or for a cut lane
+// o + (d / |d|) * limit in the general path's float operations.
+__attribute__((target("avx2"))) inline void float_ends8(const float o[3], const float* px,
+                                                        const float* py, const float* pz,
+                                                        float limit, float end[3][8],
+                                                        unsigned* direct, unsigned* cut) {
+  const __m256 x = _mm256_load_ps(px);
+  const __m256 y = _mm256_load_ps(py);
+  const __m256 z = _mm256_load_ps(pz);
+  const __m256 ox = _mm256_set1_ps(o[0]);
+  const __m256 oy = _mm256_set1_ps(o[1]);
+  const __m256 oz = _mm256_set1_ps(o[2]);
+  const __m256 dx = _mm256_sub_ps(x, ox);
+  const __m256 dy = _mm256_sub_ps(y, oy);
+  const __m256 dz = _mm256_sub_ps(z, oz);
+  const __m256 dist = _mm256_sqrt_ps(_mm256_add_ps(
+      _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
+  const __m256 lim = _mm256_set1_ps(limit);
+  const __m256 in_range = _mm256_and_ps(_mm256_cmp_ps(dist, _mm256_setzero_ps(), _CMP_GT_OQ),
+                                        _mm256_cmp_ps(dist, lim, _CMP_LE_OQ));
+  const __m256 beyond = _mm256_and_ps(_mm256_cmp_ps(dist, lim, _CMP_GT_OQ),
+                                      _mm256_cmp_ps(dist, _mm256_set1_ps(FLT_MAX), _CMP_LE_OQ));
+  *direct = static_cast<unsigned>(_mm256_movemask_ps(in_range));
+  *cut = static_cast<unsigned>(_mm256_movemask_ps(beyond));
+  const __m256 e[3] = {
+      _mm256_blendv_ps(x, _mm256_add_ps(ox, _mm256_mul_ps(_mm256_div_ps(dx, dist), lim)), beyond),
+      _mm256_blendv_ps(y, _mm256_add_ps(oy, _mm256_mul_ps(_mm256_div_ps(dy, dist), lim)), beyond),
+      _mm256_blendv_ps(z, _mm256_add_ps(oz, _mm256_mul_ps(_mm256_div_ps(dz, dist), lim)), beyond)};
+  for (int k = 0; k < 3; ++k) _mm256_store_ps(end[k], e[k]);
+}
+
 // The 64-bit lanes of v in mask (4 bits) moved to the front, in order (AVX2 has no compress).
 __attribute__((target("avx2"))) inline __m256i compress4(__m256i v, unsigned mask) {
   alignas(32) static constexpr std::int32_t kFront[16][8] = {
@@ -94,45 +127,19 @@ __attribute__((target("avx2"))) inline __m256i compress4(__m256i v, unsigned mas
 
 }  // namespace
 
-// queue_local for four points with a length in (0, limit] or a finite one beyond it (the ray cut
-// at limit, no hit; limit is then max range): with max range <= local_range_m both fit the grid
-// (insert_scan's uncut_fit). The same float length, cut and double expressions per lane as the
-// general path, so the same queued rays. Returns the lanes queued; the others are left to the
-// general path.
-__attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[3],
-                                                                  const double a[3],
-                                                                  const std::int32_t ka[3],
-                                                                  const float* px, const float* py,
-                                                                  const float* pz, float limit) {
-  const __m128 x = _mm_load_ps(px);
-  const __m128 y = _mm_load_ps(py);
-  const __m128 z = _mm_load_ps(pz);
-  const __m128 ox = _mm_set1_ps(o[0]);
-  const __m128 oy = _mm_set1_ps(o[1]);
-  const __m128 oz = _mm_set1_ps(o[2]);
-  const __m128 dx = _mm_sub_ps(x, ox);
-  const __m128 dy = _mm_sub_ps(y, oy);
-  const __m128 dz = _mm_sub_ps(z, oz);
-  const __m128 dist = _mm_sqrt_ps(
-      _mm_add_ps(_mm_add_ps(_mm_mul_ps(dx, dx), _mm_mul_ps(dy, dy)), _mm_mul_ps(dz, dz)));
-  const __m128 lim = _mm_set1_ps(limit);
-  const __m128 direct =
-      _mm_and_ps(_mm_cmp_ps(dist, _mm_setzero_ps(), _CMP_GT_OQ), _mm_cmp_ps(dist, lim, _CMP_LE_OQ));
-  const __m128 cut = _mm_and_ps(_mm_cmp_ps(dist, lim, _CMP_GT_OQ),
-                                _mm_cmp_ps(dist, _mm_set1_ps(FLT_MAX), _CMP_LE_OQ));
-  const unsigned direct_lanes = static_cast<unsigned>(_mm_movemask_ps(direct));
-  const unsigned cut_lanes = static_cast<unsigned>(_mm_movemask_ps(cut));
-  unsigned lanes = direct_lanes | cut_lanes;
+// queue_local for four rays of float_ends8 (ends ex..ez + 4; direct and cut lanes of it, 4 bits):
+// with max range <= local_range_m both kinds fit the grid (insert_scan's uncut_fit). The same
+// double expressions per lane as the general path, so the same queued rays. Returns the lanes
+// queued; the others are left to the general path.
+__attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[3],
+                                                                 const std::int32_t ka[3],
+                                                                 const float* ex, const float* ey,
+                                                                 const float* ez, unsigned direct,
+                                                                 unsigned cut) {
+  unsigned lanes = direct | cut;
   if (lanes == 0) return 0;
-  // A cut ray ends at o + (d / |d|) * max range, in the general path's float operations.
-  alignas(16) float end[3][4];
-  _mm_store_ps(end[0],
-               _mm_blendv_ps(x, _mm_add_ps(ox, _mm_mul_ps(_mm_div_ps(dx, dist), lim)), cut));
-  _mm_store_ps(end[1],
-               _mm_blendv_ps(y, _mm_add_ps(oy, _mm_mul_ps(_mm_div_ps(dy, dist), lim)), cut));
-  _mm_store_ps(end[2],
-               _mm_blendv_ps(z, _mm_add_ps(oz, _mm_mul_ps(_mm_div_ps(dz, dist), lim)), cut));
-  const float* const p[3] = {end[0], end[1], end[2]};
+  const unsigned direct_lanes = direct;
+  const float* const p[3] = {ex, ey, ez};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
   __m256d t[3], dt[3];
@@ -197,6 +204,23 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
   commit_lanes(lanes, lanes & direct_lanes, with_steps, 4, &kb[0][0]);
   return lanes;
 }
+
+// Eight points (valid: the lanes that hold one) through the AVX2 set-up: the float stage, then
+// twice four lanes. Returns the lanes queued.
+__attribute__((target("avx2"))) unsigned DynamicMap::queue_local8_avx2(
+    const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
+    const float* pz, float limit, unsigned valid) {
+  alignas(32) float end[3][8];
+  unsigned direct, cut;
+  float_ends8(o, px, py, pz, limit, end, &direct, &cut);
+  direct &= valid;
+  cut &= valid;
+  unsigned queued = queue_ends4(a, ka, end[0], end[1], end[2], direct & 15u, cut & 15u);
+  if ((valid >> 4) != 0) {
+    queued |= queue_ends4(a, ka, end[0] + 4, end[1] + 4, end[2] + 4, direct >> 4, cut >> 4) << 4;
+  }
+  return queued;
+}
 #endif
 
 #if defined(REVISIT_MAP_AVX2)
@@ -204,43 +228,15 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local4(const float o[
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12's AVX-512 set1 intrinsics
 #endif
-// queue_local4 for eight points with AVX-512: the same float length and double expressions per
+// queue_ends4 for eight rays with AVX-512 (ends end[axis][lane]): the same double expressions per
 // lane, so the same queued rays; one division for t instead of two (a ray goes up or down on an
 // axis, and (a - ka) / -d is -(a - ka) / d exactly).
-__attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
-    const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
-    const float* pz, float limit) {
-  const __m256 x = _mm256_load_ps(px);
-  const __m256 y = _mm256_load_ps(py);
-  const __m256 z = _mm256_load_ps(pz);
-  const __m256 ox = _mm256_set1_ps(o[0]);
-  const __m256 oy = _mm256_set1_ps(o[1]);
-  const __m256 oz = _mm256_set1_ps(o[2]);
-  const __m256 dx = _mm256_sub_ps(x, ox);
-  const __m256 dy = _mm256_sub_ps(y, oy);
-  const __m256 dz = _mm256_sub_ps(z, oz);
-  const __m256 dist = _mm256_sqrt_ps(_mm256_add_ps(
-      _mm256_add_ps(_mm256_mul_ps(dx, dx), _mm256_mul_ps(dy, dy)), _mm256_mul_ps(dz, dz)));
-  const __m256 lim = _mm256_set1_ps(limit);
-  const __m256 direct = _mm256_and_ps(_mm256_cmp_ps(dist, _mm256_setzero_ps(), _CMP_GT_OQ),
-                                      _mm256_cmp_ps(dist, lim, _CMP_LE_OQ));
-  const __m256 cut = _mm256_and_ps(_mm256_cmp_ps(dist, lim, _CMP_GT_OQ),
-                                   _mm256_cmp_ps(dist, _mm256_set1_ps(FLT_MAX), _CMP_LE_OQ));
-  const unsigned direct_lanes = static_cast<unsigned>(_mm256_movemask_ps(direct));
-  const unsigned cut_lanes = static_cast<unsigned>(_mm256_movemask_ps(cut));
-  unsigned lanes = direct_lanes | cut_lanes;
+__attribute__((target("avx512f"), always_inline)) inline unsigned DynamicMap::queue_ends8(
+    const double a[3], const std::int32_t ka[3], const float end[3][8], unsigned direct,
+    unsigned cut) {
+  unsigned lanes = direct | cut;
   if (lanes == 0) return 0;
-  // A cut ray ends at o + (d / |d|) * max range, in the general path's float operations.
-  alignas(32) float end[3][8];
-  _mm256_store_ps(
-      end[0],
-      _mm256_blendv_ps(x, _mm256_add_ps(ox, _mm256_mul_ps(_mm256_div_ps(dx, dist), lim)), cut));
-  _mm256_store_ps(
-      end[1],
-      _mm256_blendv_ps(y, _mm256_add_ps(oy, _mm256_mul_ps(_mm256_div_ps(dy, dist), lim)), cut));
-  _mm256_store_ps(
-      end[2],
-      _mm256_blendv_ps(z, _mm256_add_ps(oz, _mm256_mul_ps(_mm256_div_ps(dz, dist), lim)), cut));
+  const unsigned direct_lanes = direct;
   const float* const p[3] = {end[0], end[1], end[2]};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
@@ -297,6 +293,16 @@ __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8(
   _mm512_storeu_si512(q.total + n, _mm512_maskz_compress_epi64(with_steps, total));
   commit_lanes(lanes, lanes & direct_lanes, with_steps, 8, &kb[0][0]);
   return lanes;
+}
+
+// queue_local8_avx2 with the AVX-512 set-up for the eight lanes.
+__attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8_avx512(
+    const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
+    const float* pz, float limit, unsigned valid) {
+  alignas(32) float end[3][8];
+  unsigned direct, cut;
+  float_ends8(o, px, py, pz, limit, end, &direct, &cut);
+  return queue_ends8(a, ka, end, direct & valid, cut & valid);
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop

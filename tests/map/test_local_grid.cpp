@@ -241,67 +241,56 @@ TEST(LocalGrid, NearTheEdgeOfTheExtentTheHashedPathIsUsed) {
   }
 }
 
+// Scans at max range = local_range_m (a little over one block) from fractional origins, near and
+// far from the origin of coordinates, into a map with the grid and one without: every ray must
+// take the grid (it skips the per-axis test there) and give the hashed path's map. length(i, rng)
+// is point i's distance from the origin in ranges; points 0, 4, ... lie along an axis, 1, 5, ...
+// along a diagonal. Returns the grid map's voxels.
+template <class Length>
+Snapshot expect_grid_range_rays_match_hashed(float res, float far, std::uint64_t seed,
+                                             Length length) {
+  const float range = 8 * res + 0.37f * res;
+  test::OwnedMap dense(grid_config(range, res));
+  test::OwnedMap hashed(grid_config(0.0f, res));
+  Rng rng(seed);
+  for (int scan = 0; scan < 8; ++scan) {
+    const Eigen::Vector3f o(far + rng.uniform(-1.0f, 1.0f), far + rng.uniform(-1.0f, 1.0f),
+                            rng.uniform(-1.0f, 1.0f));
+    std::vector<Eigen::Vector3f> pts;
+    for (int i = 0; i < 400; ++i) {
+      Eigen::Vector3f d(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
+                        rng.uniform(-1.0f, 1.0f));
+      if (i % 4 == 0) d = Eigen::Vector3f(1.0f, 0.0f, 0.0f);
+      if (i % 4 == 1) d = Eigen::Vector3f(-1.0f, -1.0f, 1.0f);
+      pts.push_back(o + d.normalized() * (range * length(i, rng)));
+    }
+    EXPECT_EQ(dense.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
+    EXPECT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
+  }
+  EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
+  const Snapshot got = snapshot(dense.map);
+  EXPECT_EQ(got, snapshot(hashed.map)) << res << " " << far;
+  return got;
+}
+
 TEST(LocalGrid, RaysOfExactlyTheGridRangeStayInsideIt) {
-  // Uncut rays skip the per-axis test when max range <= local_range_m; points at exactly that
-  // range (float rounding either side), from fractional origins, near and far from the origin of
-  // coordinates, must still land in the grid: compare with the hashed path voxel for voxel.
+  // Points at exactly max range (float rounding either side): uncut rays, and cut ones.
   for (const float res : {0.1f, 0.05f, 0.01f}) {
     for (const float far : {0.0f, 1000.0f, -4000.0f}) {
-      const float range = 8 * res + 0.37f * res;  // a little over one block
-      MapConfig c = grid_config(range, res);
-      MapConfig h = grid_config(0.0f, res);
-      test::OwnedMap dense(c);
-      test::OwnedMap hashed(h);
-      Rng rng(77);
-      for (int scan = 0; scan < 8; ++scan) {
-        const Eigen::Vector3f o(far + rng.uniform(-1.0f, 1.0f), far + rng.uniform(-1.0f, 1.0f),
-                                rng.uniform(-1.0f, 1.0f));
-        std::vector<Eigen::Vector3f> pts;
-        for (int i = 0; i < 400; ++i) {
-          Eigen::Vector3f d(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
-                            rng.uniform(-1.0f, 1.0f));
-          if (i % 4 == 0) d = Eigen::Vector3f(1.0f, 0.0f, 0.0f);    // along an axis
-          if (i % 4 == 1) d = Eigen::Vector3f(-1.0f, -1.0f, 1.0f);  // along a diagonal
-          pts.push_back(o + d.normalized() * range);
-        }
-        ASSERT_EQ(dense.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
-        ASSERT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
-      }
-      EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
-      EXPECT_EQ(snapshot(dense.map), snapshot(hashed.map)) << res << " " << far;
+      expect_grid_range_rays_match_hashed(res, far, 77, [](int, Rng&) { return 1.0f; });
     }
   }
 }
 
 TEST(LocalGrid, RaysCutAtTheGridRangeStayInsideIt) {
-  // Rays cut at max range = local_range_m are queued without the per-axis test too (the SIMD
-  // set-ups cut them in float as the general path does): along axes, diagonals and at random,
-  // from just beyond the range to far beyond it, they must give the hashed path's map.
+  // Points from just beyond max range to far beyond it: every ray cut (the SIMD set-ups cut them
+  // in float as the general path does), so no voxel gets a hit.
   for (const float res : {0.1f, 0.05f, 0.01f}) {
     for (const float far : {0.0f, 1000.0f, -4000.0f}) {
-      const float range = 8 * res + 0.37f * res;
-      test::OwnedMap dense(grid_config(range, res));
-      test::OwnedMap hashed(grid_config(0.0f, res));
-      Rng rng(78);
-      for (int scan = 0; scan < 8; ++scan) {
-        const Eigen::Vector3f o(far + rng.uniform(-1.0f, 1.0f), far + rng.uniform(-1.0f, 1.0f),
-                                rng.uniform(-1.0f, 1.0f));
-        std::vector<Eigen::Vector3f> pts;
-        for (int i = 0; i < 400; ++i) {
-          Eigen::Vector3f d(rng.uniform(-1.0f, 1.0f), rng.uniform(-1.0f, 1.0f),
-                            rng.uniform(-1.0f, 1.0f));
-          if (i % 4 == 0) d = Eigen::Vector3f(0.0f, -1.0f, 0.0f);
-          if (i % 4 == 1) d = Eigen::Vector3f(1.0f, -1.0f, -1.0f);
-          const float beyond = i % 3 == 0 ? 1.01f : rng.uniform(1.01f, 100.0f);
-          pts.push_back(o + d.normalized() * (range * beyond));
-        }
-        ASSERT_EQ(dense.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
-        ASSERT_EQ(hashed.map.insert_scan(o, pts.data(), pts.size(), range), Status::kOk);
-      }
-      EXPECT_EQ(dense.map.stats().local_rays, dense.map.stats().points_inserted);
-      const Snapshot got = snapshot(dense.map);
-      EXPECT_EQ(got, snapshot(hashed.map)) << res << " " << far;
-      for (const auto& voxel : got) EXPECT_LT(std::get<0>(voxel.second), 0);  // cut: no hits
+      const Snapshot got = expect_grid_range_rays_match_hashed(res, far, 78, [](int i, Rng& rng) {
+        return i % 3 == 0 ? 1.01f : rng.uniform(1.01f, 100.0f);
+      });
+      for (const auto& voxel : got) EXPECT_LT(std::get<0>(voxel.second), 0);
     }
   }
 }
