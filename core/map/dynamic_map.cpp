@@ -350,15 +350,20 @@ namespace {
 // The two point layouts insert_scan takes, as named types: a lambda defined in insert_scan would
 // put "insert_scan" into the names of integrate_points and its lambdas, and callgrind's
 // --toggle-collect='*insert_scan*' would switch counting off inside them if they were not inlined.
+// Both are x, y, z floats point after point (Eigen::Vector3f is three floats, unpadded), which
+// the SIMD set-ups read eight points at a time from xyz(i).
 struct VectorPoints {
   const Eigen::Vector3f* points;
   Eigen::Vector3f operator()(std::size_t i) const { return points[i]; }
+  const float* xyz(std::size_t i) const { return points[i].data(); }
 };
+static_assert(sizeof(Eigen::Vector3f) == 3 * sizeof(float), "points are read as packed floats");
 struct PackedPoints {
-  const float* xyz;
+  const float* data;
   Eigen::Vector3f operator()(std::size_t i) const {
-    return Eigen::Vector3f(xyz[3 * i], xyz[3 * i + 1], xyz[3 * i + 2]);
+    return Eigen::Vector3f(data[3 * i], data[3 * i + 1], data[3 * i + 2]);
   }
+  const float* xyz(std::size_t i) const { return data + 3 * i; }
 };
 
 }  // namespace
@@ -464,23 +469,26 @@ Status DynamicMap::integrate_points(const Eigen::Vector3f& origin, PointAt point
   std::size_t i = 0;
 #if defined(REVISIT_MAP_AVX2)
   if (local_simd_ && uncut_fit) {
-    // Eight points at a time (the last ones padded with the origin, which no lane takes): the
-    // rays with a direct length or cut at max range are queued by the SIMD set-ups, the others
-    // take the general path (the queue's order does not change the kernel's result).
+    // Eight points at a time, read in place (a scan's last one to seven copied and padded with
+    // the origin, which no lane takes): the rays with a direct length or cut at max range are
+    // queued by the SIMD set-ups, the others take the general path (the queue's order does not
+    // change the kernel's result).
     const float o[3] = {origin.x(), origin.y(), origin.z()};
-    alignas(32) float px[8], py[8], pz[8];
+    float last[24];
     for (; i < count; i += 8) {
       const std::size_t n = count - i < 8 ? count - i : 8;
-      for (std::size_t l = 0; l < 8; ++l) {
-        const Eigen::Vector3f p = l < n ? point_at(i + l) : origin;
-        px[l] = p.x();
-        py[l] = p.y();
-        pz[l] = p.z();
+      const float* xyz = point_at.xyz(i);
+      if (n < 8) {
+        for (std::size_t l = 0; l < 8; ++l) {
+          const Eigen::Vector3f p = l < n ? point_at(i + l) : origin;
+          for (int k = 0; k < 3; ++k) last[3 * l + static_cast<std::size_t>(k)] = p[k];
+        }
+        xyz = last;
       }
       const unsigned valid = (1u << n) - 1u;
       const unsigned queued = local_simd_lanes_ >= 8
-                                  ? queue_local8_avx512(o, a, ka, px, py, pz, direct_limit, valid)
-                                  : queue_local8_avx2(o, a, ka, px, py, pz, direct_limit, valid);
+                                  ? queue_local8_avx512(o, a, ka, xyz, direct_limit, valid)
+                                  : queue_local8_avx2(o, a, ka, xyz, direct_limit, valid);
       // (Counted, not __builtin_popcount: without a popcnt target that is a libgcc call.)
       std::size_t general = 0;
       for (unsigned rest = valid & ~queued; rest != 0; rest &= rest - 1u) {

@@ -244,11 +244,9 @@ class DynamicMap final : public OccupancyQuery {
   void make_local_ray(const double a[3], const double b[3], const std::int32_t ka[3],
                       const std::int32_t kb[3], LocalRay& r) const;
   unsigned queue_local8_avx2(const float o[3], const double a[3], const std::int32_t ka[3],
-                             const float* px, const float* py, const float* pz, float limit,
-                             unsigned valid);
+                             const float* xyz, float limit, unsigned valid);
   unsigned queue_local8_avx512(const float o[3], const double a[3], const std::int32_t ka[3],
-                               const float* px, const float* py, const float* pz, float limit,
-                               unsigned valid);
+                               const float* xyz, float limit, unsigned valid);
   unsigned queue_ends4(const double a[3], const std::int32_t ka[3], const float* ex,
                        const float* ey, const float* ez, unsigned direct, unsigned cut);
   unsigned queue_ends8(const double a[3], const std::int32_t ka[3], const float end[3][8],

@@ -79,17 +79,27 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends4(unsig
 
 namespace {
 
-// The set-ups' float stage for eight points: the length as the general path computes it, the
-// lanes with one in (0, limit] (*direct) and with a finite one beyond it (*cut: the ray is cut at
-// limit, which is then max range), and each lane's end: the point, or for a cut lane
-// o + (d / |d|) * limit in the general path's float operations.
-__attribute__((target("avx2"))) inline void float_ends8(const float o[3], const float* px,
-                                                        const float* py, const float* pz,
+// The set-ups' float stage for eight points (xyz: x, y, z of each in turn, 24 floats): the length
+// as the general path computes it, the lanes with one in (0, limit] (*direct) and with a finite
+// one beyond it (*cut: the ray is cut at limit, which is then max range), and each lane's end:
+// the point, or for a cut lane o + (d / |d|) * limit in the general path's float operations.
+__attribute__((target("avx2"))) inline void float_ends8(const float o[3], const float* xyz,
                                                         float limit, float end[3][8],
                                                         unsigned* direct, unsigned* cut) {
-  const __m256 x = _mm256_load_ps(px);
-  const __m256 y = _mm256_load_ps(py);
-  const __m256 z = _mm256_load_ps(pz);
+  // The points' coordinates apart: two blends put each one's eight values in one register, in
+  // the order a permute undoes (x0 x3 x6 x1 x4 x7 x2 x5 for x).
+  const __m256 v0 = _mm256_loadu_ps(xyz);       // x0 y0 z0 x1 y1 z1 x2 y2
+  const __m256 v1 = _mm256_loadu_ps(xyz + 8);   // z2 x3 y3 z3 x4 y4 z4 x5
+  const __m256 v2 = _mm256_loadu_ps(xyz + 16);  // y5 z5 x6 y6 z6 x7 y7 z7
+  const __m256 x =
+      _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x92), v2, 0x24),
+                               _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+  const __m256 y =
+      _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x24), v2, 0x49),
+                               _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+  const __m256 z =
+      _mm256_permutevar8x32_ps(_mm256_blend_ps(_mm256_blend_ps(v0, v1, 0x49), v2, 0x92),
+                               _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
   const __m256 ox = _mm256_set1_ps(o[0]);
   const __m256 oy = _mm256_set1_ps(o[1]);
   const __m256 oz = _mm256_set1_ps(o[2]);
@@ -205,14 +215,14 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[
   return lanes;
 }
 
-// Eight points (valid: the lanes that hold one) through the AVX2 set-up: the float stage, then
-// twice four lanes. Returns the lanes queued.
+// Eight points (xyz as float_ends8 takes them; valid: the lanes that hold one) through the AVX2
+// set-up: the float stage, then twice four lanes. Returns the lanes queued.
 __attribute__((target("avx2"))) unsigned DynamicMap::queue_local8_avx2(
-    const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
-    const float* pz, float limit, unsigned valid) {
+    const float o[3], const double a[3], const std::int32_t ka[3], const float* xyz, float limit,
+    unsigned valid) {
   alignas(32) float end[3][8];
   unsigned direct, cut;
-  float_ends8(o, px, py, pz, limit, end, &direct, &cut);
+  float_ends8(o, xyz, limit, end, &direct, &cut);
   direct &= valid;
   cut &= valid;
   unsigned queued = queue_ends4(a, ka, end[0], end[1], end[2], direct & 15u, cut & 15u);
@@ -297,11 +307,11 @@ __attribute__((target("avx512f"), always_inline)) inline unsigned DynamicMap::qu
 
 // queue_local8_avx2 with the AVX-512 set-up for the eight lanes.
 __attribute__((target("avx512f"))) unsigned DynamicMap::queue_local8_avx512(
-    const float o[3], const double a[3], const std::int32_t ka[3], const float* px, const float* py,
-    const float* pz, float limit, unsigned valid) {
+    const float o[3], const double a[3], const std::int32_t ka[3], const float* xyz, float limit,
+    unsigned valid) {
   alignas(32) float end[3][8];
   unsigned direct, cut;
-  float_ends8(o, px, py, pz, limit, end, &direct, &cut);
+  float_ends8(o, xyz, limit, end, &direct, &cut);
   return queue_ends8(a, ka, end, direct & valid, cut & valid);
 }
 #if defined(__GNUC__) && !defined(__clang__)

@@ -130,19 +130,27 @@ TEST(InsertScan, MatchesReferenceMapThroughTheDenseGrid) {
 }
 
 TEST(InsertScan, MatchesReferenceMapWithFlatPackedPoints) {
-  test::OwnedMap om(test::small_config(0.05f));
-  ReferenceMap ref(0.05f, om.map.fixed_log_odds());
-  Rng rng(23);
-  for (int scan = 0; scan < 10; ++scan) {
-    const Eigen::Vector3f o(rng.uniform(-3.0f, -2.0f), rng.uniform(-1.0f, 1.0f), 0.3f);
-    const std::vector<Eigen::Vector3f> pts = random_scan(rng, o, 200, 1.2f);
-    std::vector<float> flat;
-    for (const auto& p : pts) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
-    const float origin[3] = {o.x(), o.y(), o.z()};
-    ASSERT_EQ(om.map.insert_scan(origin, flat.data(), pts.size(), 1.0f), Status::kOk);
-    ref.insert(o, pts, 1.0f);
+  // Hashed path, and the dense grid (whose SIMD set-ups read the floats eight points at a time;
+  // 205 points leave five for the padded last read).
+  for (const float local_range_m : {0.0f, 1.0f}) {
+    MapConfig config = test::small_config(0.05f);
+    config.local_range_m = local_range_m;
+    test::OwnedMap om(config);
+    ReferenceMap ref(0.05f, om.map.fixed_log_odds());
+    Rng rng(23);
+    for (int scan = 0; scan < 10; ++scan) {
+      const Eigen::Vector3f o(rng.uniform(-3.0f, -2.0f), rng.uniform(-1.0f, 1.0f), 0.3f);
+      const std::vector<Eigen::Vector3f> pts = random_scan(rng, o, 203, 1.2f);
+      std::vector<float> flat;
+      for (const auto& p : pts) flat.insert(flat.end(), {p.x(), p.y(), p.z()});
+      const float origin[3] = {o.x(), o.y(), o.z()};
+      ASSERT_EQ(om.map.insert_scan(origin, flat.data(), pts.size(), 1.0f), Status::kOk);
+      ref.insert(o, pts, 1.0f);
+    }
+    expect_same(om.map, ref);
+    EXPECT_EQ(om.map.stats().local_rays,
+              local_range_m > 0.0f ? om.map.stats().points_inserted : 0u);
   }
-  expect_same(om.map, ref);
 }
 
 TEST(InsertScan, FarFromTheOriginOfCoordinates) {
