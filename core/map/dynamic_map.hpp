@@ -325,7 +325,8 @@ class DynamicMap final : public OccupancyQuery {
   std::uint32_t local_to_neg_[3] = {0, 0, 0};
   std::uint32_t local_lz_ = 0;
   // Per scan: the box of the queued rays' end voxels and the origin's (keys); their voxels lie in
-  // it, so the flush reads only its rows of the bitmap.
+  // it, so the flush reads only its rows of the bitmap (y and z are kept; x, which no row needs,
+  // stays the origin's).
   std::int32_t local_box_lo_[3] = {0, 0, 0};
   std::int32_t local_box_hi_[3] = {0, 0, 0};
   // The SIMD set-ups' part of that box in y and z (the flush's rows), per lane of four: y lo,

@@ -224,7 +224,7 @@ inline void DynamicMap::mark_local_hit(std::int64_t x, std::int64_t y, std::int6
 
 // A ray of the grid ends in voxel kb: the scan's box grows to it and its hit is marked.
 inline void DynamicMap::note_local_end(const std::int32_t kb[3], bool hit_end) {
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 1; i < 3; ++i) {  // y and z: the flush reads rows
     local_box_lo_[i] = kb[i] < local_box_lo_[i] ? kb[i] : local_box_lo_[i];
     local_box_hi_[i] = kb[i] > local_box_hi_[i] ? kb[i] : local_box_hi_[i];
   }
