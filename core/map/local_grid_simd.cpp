@@ -148,7 +148,6 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[
                                                                  unsigned cut) {
   unsigned lanes = direct | cut;
   if (lanes == 0) return 0;
-  const unsigned direct_lanes = direct;
   const float* const p[3] = {ex, ey, ez};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
@@ -211,7 +210,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[
                         compress4(stride[i], with_steps));
   }
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.total + n), compress4(total, with_steps));
-  commit_lanes(lanes, lanes & direct_lanes, with_steps, 4, &kb[0][0]);
+  commit_lanes(lanes, lanes & direct, with_steps, 4, &kb[0][0]);
   return lanes;
 }
 
@@ -246,7 +245,6 @@ __attribute__((target("avx512f"), always_inline)) inline unsigned DynamicMap::qu
     unsigned cut) {
   unsigned lanes = direct | cut;
   if (lanes == 0) return 0;
-  const unsigned direct_lanes = direct;
   const float* const p[3] = {end[0], end[1], end[2]};
   const std::int64_t g = local_edge_;
   const std::int64_t unit[3] = {1, g, g * g};
@@ -301,7 +299,7 @@ __attribute__((target("avx512f"), always_inline)) inline unsigned DynamicMap::qu
     _mm512_storeu_si512(q.stride[i] + n, _mm512_maskz_compress_epi64(with_steps, stride[i]));
   }
   _mm512_storeu_si512(q.total + n, _mm512_maskz_compress_epi64(with_steps, total));
-  commit_lanes(lanes, lanes & direct_lanes, with_steps, 8, &kb[0][0]);
+  commit_lanes(lanes, lanes & direct, with_steps, 8, &kb[0][0]);
   return lanes;
 }
 
