@@ -202,7 +202,7 @@ Status DynamicMap::init(const MapConfig& config, MemoryArena& arena) {
   const std::uint32_t max_lanes =
       config.local_simd_max_lanes == 0 ? 16 : config.local_simd_max_lanes;
   local_simd_lanes_ =
-      max_lanes >= 8 && __builtin_cpu_supports("avx512f") ? static_cast<int>(max_lanes) : 4;
+      kernel_lanes(__builtin_cpu_supports("avx512f") != 0, max_lanes, local_spare_bit());
 #else
   local_simd_ = false;
   local_simd_lanes_ = 0;

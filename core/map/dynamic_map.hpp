@@ -49,8 +49,9 @@ struct MapConfig {
   // h = ceil(local_range_m / res) + 1 (W1 at 0.1 m, 6 m: 17^3 blocks, 653 KB).
   float local_range_m = 0.0f;
   // Trace the grid's rays several at a time with SIMD when the CPU has it (x86-64, GCC/Clang):
-  // sixteen with AVX-512 (two register sets of eight), else four with AVX2; the same double
-  // operations per lane, so the same map. false = always the scalar loop.
+  // sixteen with AVX-512 (two register sets of eight; eight where the grid has over 127 blocks
+  // per edge), else four with AVX2; the same double operations per lane, so the same map.
+  // false = always the scalar loop.
   bool local_simd = true;
   // At most this many lanes (4, 8 or 16; 0 = as many as the CPU has). 8 or 16 on a CPU without
   // AVX-512 gives 4; simd_lanes() says what init chose.
@@ -259,8 +260,8 @@ class DynamicMap final : public OccupancyQuery {
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
   void trace_local_batch4(bool finish);
-  template <int kSets>
-  void trace_local_batch512(bool finish);  // kSets AVX-512 register sets of 8 lanes
+  void trace_local_batch8(bool finish);   // AVX-512, 64-bit lanes
+  void trace_local_batch16(bool finish);  // AVX-512, 32-bit bit indices
   void finish_lanes(int lanes);
   std::uint32_t take_queue();
   static std::uint32_t next_queued(std::uint32_t* next, std::uint32_t n);

@@ -38,6 +38,13 @@ struct DynamicMap::LocalRay {
 
 namespace detail {
 constexpr int kLaneCount = 16;  // two AVX-512 registers of 64-bit lanes (AVX2 uses the first 4)
+
+// The SIMD kernel's width for a CPU with or without AVX-512, the configured maximum (4, 8 or 16)
+// and the grid's spare bit (its highest bit index): sixteen lanes keep bit indices in 32 bits, so
+// a grid too big for that (over 127 blocks per edge) runs eight.
+constexpr int kernel_lanes(bool avx512, std::uint32_t max_lanes, std::int64_t spare_bit) {
+  return !avx512 || max_lanes < 8 ? 4 : max_lanes < 16 || spare_bit > 0x7FFFFFFF - 64 ? 8 : 16;
+}
 constexpr std::uint32_t kLocalBatch = 256;                  // queued rays that start a kernel batch
 constexpr std::uint32_t kLocalQueueRoom = kLocalBatch + 8;  // a set-up stores whole vectors
 }  // namespace detail

@@ -469,157 +469,220 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
 #endif
 namespace {
 
-// Eight rays in one set of AVX-512 registers: per lane a ray's t, dt and stride per axis, its
-// current voxel's bit index and its steps left. Named fields, not per-axis
-// arrays, and so the loads and stores below spelt out: GCC keeps arrays of vectors in memory
-// (two sets as an array: 9.4 against 16.5 Mpts/s on W1 at 0.1 m).
-struct RaySet8 {
+// Eight rays' t and dt per axis in AVX-512 registers (the AVX-512 kernels' double half of a
+// lane). Named fields, not per-axis arrays, and so the loads and stores below spelt out: GCC
+// keeps arrays of vectors in memory (two sets as an array: 9.4 against 16.5 Mpts/s on W1 at
+// 0.1 m).
+struct Times8 {
   __m512d tx, ty, tz, dx, dy, dz;
-  __m512i sx, sy, sz, bit, rem;
 };
 
 #define REVISIT_AVX512 __attribute__((target("avx512f,bmi,bmi2"), always_inline)) inline
 
-// Lanes and Ray are DynamicMap's LocalLanes and LocalRay (deduced: they are private types).
+// Lanes is DynamicMap's LocalLanes (deduced: a private type); first: the set's first lane.
 template <class Lanes>
-REVISIT_AVX512 void load_set(RaySet8& s, const Lanes& L, int first) {
+REVISIT_AVX512 void load_times(Times8& s, const Lanes& L, int first) {
   s.tx = _mm512_loadu_pd(L.t[0] + first);
   s.ty = _mm512_loadu_pd(L.t[1] + first);
   s.tz = _mm512_loadu_pd(L.t[2] + first);
   s.dx = _mm512_loadu_pd(L.dt[0] + first);
   s.dy = _mm512_loadu_pd(L.dt[1] + first);
   s.dz = _mm512_loadu_pd(L.dt[2] + first);
-  s.sx = _mm512_loadu_si512(L.stride[0] + first);
-  s.sy = _mm512_loadu_si512(L.stride[1] + first);
-  s.sz = _mm512_loadu_si512(L.stride[2] + first);
-  s.bit = _mm512_loadu_si512(L.bit + first);
-  s.rem = _mm512_loadu_si512(L.rem + first);
 }
 
 template <class Lanes>
-REVISIT_AVX512 void store_set(const RaySet8& s, Lanes& L, int first) {
+REVISIT_AVX512 void store_times(const Times8& s, Lanes& L, int first) {
   _mm512_storeu_pd(L.t[0] + first, s.tx);
   _mm512_storeu_pd(L.t[1] + first, s.ty);
   _mm512_storeu_pd(L.t[2] + first, s.tz);
   _mm512_storeu_pd(L.dt[0] + first, s.dx);
   _mm512_storeu_pd(L.dt[1] + first, s.dy);
   _mm512_storeu_pd(L.dt[2] + first, s.dz);
-  _mm512_storeu_si512(L.stride[0] + first, s.sx);
-  _mm512_storeu_si512(L.stride[1] + first, s.sy);
-  _mm512_storeu_si512(L.stride[2] + first, s.sz);
-  _mm512_storeu_si512(L.bit + first, s.bit);
-  _mm512_storeu_si512(L.rem + first, s.rem);
 }
 
-// The lanes without a ray (steps left 0, or below while a lane waits for its refill).
-REVISIT_AVX512 unsigned idle_lanes(const RaySet8& s) {
-  return _mm512_cmple_epi64_mask(s.rem, _mm512_setzero_si512());
-}
-
-// The lanes in k take queued ray r of q, starting at the origin voxel (masked broadcasts).
+// The lanes in k take queued ray r's t and dt (masked broadcasts).
 template <class Queue>
-REVISIT_AVX512 void give_ray(RaySet8& s, __mmask8 k, const Queue& q, std::uint32_t r,
-                             long long origin_bit) {
+REVISIT_AVX512 void give_times(Times8& s, __mmask8 k, const Queue& q, std::uint32_t r) {
   s.tx = _mm512_mask_broadcastsd_pd(s.tx, k, _mm_load_sd(&q.t[0][r]));
   s.ty = _mm512_mask_broadcastsd_pd(s.ty, k, _mm_load_sd(&q.t[1][r]));
   s.tz = _mm512_mask_broadcastsd_pd(s.tz, k, _mm_load_sd(&q.t[2][r]));
   s.dx = _mm512_mask_broadcastsd_pd(s.dx, k, _mm_load_sd(&q.dt[0][r]));
   s.dy = _mm512_mask_broadcastsd_pd(s.dy, k, _mm_load_sd(&q.dt[1][r]));
   s.dz = _mm512_mask_broadcastsd_pd(s.dz, k, _mm_load_sd(&q.dt[2][r]));
-  s.sx = _mm512_mask_set1_epi64(s.sx, k, q.stride[0][r]);
-  s.sy = _mm512_mask_set1_epi64(s.sy, k, q.stride[1][r]);
-  s.sz = _mm512_mask_set1_epi64(s.sz, k, q.stride[2][r]);
-  s.bit = _mm512_mask_set1_epi64(s.bit, k, origin_bit);
-  s.rem = _mm512_mask_set1_epi64(s.rem, k, q.total[r]);
 }
 
-// One step of every lane: mark the current voxel in the linear miss bitmap, then VoxelRay's
-// choice, branch-free (see trace_local_batch4), under lane masks.
-REVISIT_AVX512 void step_set(RaySet8& s, std::uint64_t* lin) {
-  const __m512i one = _mm512_set1_epi64(1);
-  alignas(64) std::int64_t word[8];
-  alignas(64) std::uint64_t mask[8];
-  _mm512_store_si512(word, _mm512_srli_epi64(s.bit, 6));
-  _mm512_store_si512(mask, _mm512_sllv_epi64(one, _mm512_and_si512(s.bit, _mm512_set1_epi64(63))));
-  // Read back as scalars: GCC otherwise turns the loads into lane extractions, two or three
-  // instructions each (W1-small: +3 % with eight lanes, +6 % with four).
-  asm volatile("" : : "r"(word), "r"(mask) : "memory");
-  for (int l = 0; l < 8; ++l) lin[word[l]] |= mask[l];
+// VoxelRay's choice, branch-free (see trace_local_batch4), as lane masks of the axis stepped.
+struct Choice8 {
+  __mmask8 x, y, z;
+};
+REVISIT_AVX512 Choice8 choose(const Times8& s) {
   const __mmask8 c1 = _mm512_cmp_pd_mask(s.tx, s.ty, _CMP_LT_OQ);
   const __mmask8 c2 = _mm512_cmp_pd_mask(s.tx, s.tz, _CMP_LT_OQ);
   const __mmask8 c3 = _mm512_cmp_pd_mask(s.ty, s.tz, _CMP_LT_OQ);
   const __mmask8 mx = static_cast<__mmask8>(c1 & c2);
-  const __mmask8 my = static_cast<__mmask8>(~mx & c3);
-  const __mmask8 mz = static_cast<__mmask8>(~(mx | c3));
-  s.bit = _mm512_add_epi64(
-      s.bit, _mm512_mask_blend_epi64(mx, _mm512_mask_blend_epi64(my, s.sz, s.sy), s.sx));
-  s.tx = _mm512_mask_add_pd(s.tx, mx, s.tx, s.dx);
-  s.ty = _mm512_mask_add_pd(s.ty, my, s.ty, s.dy);
-  s.tz = _mm512_mask_add_pd(s.tz, mz, s.tz, s.dz);
-  s.rem = _mm512_sub_epi64(s.rem, one);
+  return {mx, static_cast<__mmask8>(~mx & c3), static_cast<__mmask8>(~(mx | c3))};
+}
+
+// The chosen axis's t gets + dt, under the choice's masks (the same double operations per lane).
+REVISIT_AVX512 void advance(Times8& s, const Choice8& c) {
+  s.tx = _mm512_mask_add_pd(s.tx, c.x, s.tx, s.dx);
+  s.ty = _mm512_mask_add_pd(s.ty, c.y, s.ty, s.dy);
+  s.tz = _mm512_mask_add_pd(s.tz, c.z, s.tz, s.dz);
+}
+
+// Sixteen lanes' 64-bit values (strides, bit indices, steps left) as 32-bit lanes, and back.
+REVISIT_AVX512 __m512i narrow16(const std::int64_t* v) {
+  return _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvtepi64_epi32(_mm512_loadu_si512(v))),
+                            _mm512_cvtepi64_epi32(_mm512_loadu_si512(v + 8)), 1);
+}
+REVISIT_AVX512 void widen16(__m512i x, std::int64_t* v) {
+  _mm512_storeu_si512(v, _mm512_cvtepi32_epi64(_mm512_castsi512_si256(x)));
+  _mm512_storeu_si512(v + 8, _mm512_cvtepi32_epi64(_mm512_extracti64x4_epi64(x, 1)));
 }
 
 #undef REVISIT_AVX512
 
 }  // namespace
 
-// The same kernel with AVX-512 on kSets sets of eight lanes (8 or 16 rays): comparisons give
-// lane masks, and the chosen axis's t and the bit index are updated under them (the same
-// double operations per lane). Two sets step in turn, so each set's compare-mask-add chain runs
-// while the other's marks are stored (W1 at 0.05 m +10 % over one set). A lane whose ray ends
-// takes the next queued ray in place (masked broadcasts), so the others run on without a store
-// and reload. (Loops, not lambdas: a lambda would not get this function's target.)
-template <int kSets>
-__attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch512(bool finish) {
-  static_assert(kSets == 1 || kSets == 2, "one or two register sets");
-  static_assert(8 * kSets <= kLaneCount, "the lanes' arrays hold every lane");
+// The kernel with AVX-512 on eight lanes: comparisons give lane masks, and the chosen axis's t
+// and the bit index are updated under them (the same double operations per lane). A lane whose
+// ray ends takes the next queued ray in place (masked broadcasts), so the others run on without
+// a store and reload. (Loops, not lambdas: a lambda would not get this function's target.)
+__attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(bool finish) {
   const std::uint32_t n = take_queue();
   const LocalQueue& q = *local_queue_;
   const long long origin_bit = local_origin_bit();
   LocalLanes& L = *local_lanes_;
   std::uint32_t next = 0;
   std::uint64_t* const lin = local_masks_;
-  // Two named sets, not an array: GCC keeps them in registers only so.
-  RaySet8 s0, s1;
-  load_set(s0, L, 0);
-  if constexpr (kSets == 2) load_set(s1, L, 8);
-  // Sixteen lanes wait for a second idle lane before they refill (W1-small 24.2 against 22.6
-  // Mpts/s: half the loop exits, each a mispredicted branch and a restart, for 2.8 % of idle
-  // lane steps); an idle lane meanwhile marks the spare word after the hits. Eight lanes are
-  // faster refilled at once (18.5 against 17.9).
-  const __m512i idle_bit = _mm512_set1_epi64(local_spare_bit());
-  unsigned idle = idle_lanes(s0);
-  if constexpr (kSets == 2) idle |= idle_lanes(s1) << 8;
+  Times8 s;
+  load_times(s, L, 0);
+  __m512i sx = _mm512_loadu_si512(L.stride[0]);
+  __m512i sy = _mm512_loadu_si512(L.stride[1]);
+  __m512i sz = _mm512_loadu_si512(L.stride[2]);
+  __m512i bit = _mm512_loadu_si512(L.bit);
+  __m512i rem = _mm512_loadu_si512(L.rem);
+  const __m512i one = _mm512_set1_epi64(1);
+  const __m512i low6 = _mm512_set1_epi64(63);
+  unsigned idle = _mm512_testn_epi64_mask(rem, rem);
   for (;;) {
     // Idle lanes take the next queued rays with steps; the walk runs while every lane has one.
     while (idle != 0) {
       if (next == n) break;
       const std::uint32_t r = next_queued(&next, n);
-      const unsigned lowest = idle & (0u - idle);
-      give_ray(s0, static_cast<__mmask8>(lowest), q, r, origin_bit);
-      if constexpr (kSets == 2) give_ray(s1, static_cast<__mmask8>(lowest >> 8), q, r, origin_bit);
+      const __mmask8 k = static_cast<__mmask8>(idle & (0u - idle));
+      give_times(s, k, q, r);
+      sx = _mm512_mask_set1_epi64(sx, k, q.stride[0][r]);
+      sy = _mm512_mask_set1_epi64(sy, k, q.stride[1][r]);
+      sz = _mm512_mask_set1_epi64(sz, k, q.stride[2][r]);
+      bit = _mm512_mask_set1_epi64(bit, k, origin_bit);
+      rem = _mm512_mask_set1_epi64(rem, k, q.total[r]);
       idle &= idle - 1u;
     }
     if (idle != 0) break;  // the queue is empty
     do {
-      step_set(s0, lin);
-      idle = idle_lanes(s0);
-      if constexpr (kSets == 2) {
-        s0.bit = _mm512_mask_mov_epi64(s0.bit, static_cast<__mmask8>(idle), idle_bit);
-        step_set(s1, lin);
-        const unsigned idle1 = idle_lanes(s1);
-        s1.bit = _mm512_mask_mov_epi64(s1.bit, static_cast<__mmask8>(idle1), idle_bit);
-        idle |= idle1 << 8;
-      }
-    } while (kSets == 2 ? (idle & (idle - 1u)) == 0 : idle == 0);
+      // Mark the current voxels: word bit / 64, bit bit % 64 of the linear miss bitmap.
+      alignas(64) std::int64_t word[8];
+      alignas(64) std::uint64_t mask[8];
+      _mm512_store_si512(word, _mm512_srli_epi64(bit, 6));
+      _mm512_store_si512(mask, _mm512_sllv_epi64(one, _mm512_and_si512(bit, low6)));
+      // Read back as scalars: GCC otherwise turns the loads into lane extractions, two or three
+      // instructions each (W1-small: +3 % with eight lanes, +6 % with four).
+      asm volatile("" : : "r"(word), "r"(mask) : "memory");
+      for (int l = 0; l < 8; ++l) lin[word[l]] |= mask[l];
+      const Choice8 c = choose(s);
+      bit = _mm512_add_epi64(
+          bit, _mm512_mask_blend_epi64(c.x, _mm512_mask_blend_epi64(c.y, sz, sy), sx));
+      advance(s, c);
+      rem = _mm512_sub_epi64(rem, one);
+      idle = _mm512_testn_epi64_mask(rem, rem);
+    } while (idle == 0);
   }
-  if constexpr (kSets == 2) {
-    s0.rem = _mm512_max_epi64(s0.rem, _mm512_setzero_si512());  // a waiting lane: no ray, 0
-    s1.rem = _mm512_max_epi64(s1.rem, _mm512_setzero_si512());
+  store_times(s, L, 0);
+  _mm512_storeu_si512(L.stride[0], sx);
+  _mm512_storeu_si512(L.stride[1], sy);
+  _mm512_storeu_si512(L.stride[2], sz);
+  _mm512_storeu_si512(L.bit, bit);
+  _mm512_storeu_si512(L.rem, rem);
+  if (finish) finish_lanes(8);
+}
+
+// trace_local_batch8 on sixteen lanes, for a grid whose bit indices fit 32 bits (init picks it):
+// the rays' t and dt in two sets of eight doubles that step in turn, so each set's
+// compare-mask-add chain runs while the other's marks are stored (W1 at 0.05 m +10 % over one
+// set); their strides, bit indices and steps left in one register of sixteen 32-bit lanes, so
+// one add, one subtraction and one test serve both sets (W1-small 27.8 against 26.5 Mpts/s with
+// 64-bit lanes). The bitmap is marked in 32-bit words. A lane whose ray ends waits until a
+// second lane is idle too (half the loop exits, each a mispredicted branch and a restart, for
+// 2.8 % of lane steps spent waiting: 24.2 against 22.6), marking the spare line after the hits.
+__attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16(bool finish) {
+  using Word32 = std::uint32_t __attribute__((may_alias));  // the bitmap's 64-bit words, halved
+  const std::uint32_t n = take_queue();
+  const LocalQueue& q = *local_queue_;
+  const int origin_bit = static_cast<int>(local_origin_bit());
+  LocalLanes& L = *local_lanes_;
+  std::uint32_t next = 0;
+  Word32* const lin = reinterpret_cast<Word32*>(local_masks_);
+  // Two named sets, not an array: GCC keeps them in registers only so.
+  Times8 s0, s1;
+  load_times(s0, L, 0);
+  load_times(s1, L, 8);
+  __m512i sx = narrow16(L.stride[0]);
+  __m512i sy = narrow16(L.stride[1]);
+  __m512i sz = narrow16(L.stride[2]);
+  __m512i bit = narrow16(L.bit);
+  __m512i rem = narrow16(L.rem);
+  const __m512i one = _mm512_set1_epi32(1);
+  const __m512i low5 = _mm512_set1_epi32(31);
+  const __m512i zero = _mm512_setzero_si512();
+  const __m512i spare = _mm512_set1_epi32(static_cast<int>(local_spare_bit()));
+  unsigned idle = _mm512_cmple_epi32_mask(rem, zero);
+  for (;;) {
+    while (idle != 0) {
+      if (next == n) break;
+      const std::uint32_t r = next_queued(&next, n);
+      const unsigned lowest = idle & (0u - idle);
+      // Both sets' masked broadcasts (one mask is empty): no branch on the set.
+      give_times(s0, static_cast<__mmask8>(lowest), q, r);
+      give_times(s1, static_cast<__mmask8>(lowest >> 8), q, r);
+      const __mmask16 k = static_cast<__mmask16>(lowest);
+      sx = _mm512_mask_set1_epi32(sx, k, static_cast<int>(q.stride[0][r]));
+      sy = _mm512_mask_set1_epi32(sy, k, static_cast<int>(q.stride[1][r]));
+      sz = _mm512_mask_set1_epi32(sz, k, static_cast<int>(q.stride[2][r]));
+      bit = _mm512_mask_set1_epi32(bit, k, origin_bit);
+      rem = _mm512_mask_set1_epi32(rem, k, static_cast<int>(q.total[r]));
+      idle &= idle - 1u;
+    }
+    if (idle != 0) break;  // the queue is empty
+    do {
+      alignas(64) std::int32_t word[16];
+      alignas(64) std::uint32_t mask[16];
+      _mm512_store_si512(word, _mm512_srli_epi32(bit, 5));
+      _mm512_store_si512(mask, _mm512_sllv_epi32(one, _mm512_and_si512(bit, low5)));
+      asm volatile("" : : "r"(word), "r"(mask) : "memory");  // as in trace_local_batch8
+      for (int l = 0; l < 16; ++l) lin[word[l]] |= mask[l];
+      const Choice8 c0 = choose(s0);
+      const Choice8 c1 = choose(s1);
+      bit = _mm512_add_epi32(
+          bit, _mm512_mask_blend_epi32(_mm512_kunpackb(c1.x, c0.x),
+                                       _mm512_mask_blend_epi32(_mm512_kunpackb(c1.y, c0.y), sz, sy),
+                                       sx));
+      advance(s0, c0);
+      advance(s1, c1);
+      rem = _mm512_sub_epi32(rem, one);
+      idle = _mm512_cmple_epi32_mask(rem, zero);
+      bit = _mm512_mask_mov_epi32(bit, static_cast<__mmask16>(idle), spare);
+    } while ((idle & (idle - 1u)) == 0);
   }
-  store_set(s0, L, 0);
-  if constexpr (kSets == 2) store_set(s1, L, 8);
-  if (finish) finish_lanes(8 * kSets);
+  rem = _mm512_max_epi32(rem, zero);  // a waiting lane: no ray, 0
+  store_times(s0, L, 0);
+  store_times(s1, L, 8);
+  widen16(sx, L.stride[0]);
+  widen16(sy, L.stride[1]);
+  widen16(sz, L.stride[2]);
+  widen16(bit, L.bit);
+  widen16(rem, L.rem);
+  if (finish) finish_lanes(16);
 }
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
@@ -627,9 +690,9 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch51
 
 void DynamicMap::trace_local_batch(bool finish) {
   if (local_simd_lanes_ == 16) {
-    trace_local_batch512<2>(finish);
+    trace_local_batch16(finish);
   } else if (local_simd_lanes_ == 8) {
-    trace_local_batch512<1>(finish);
+    trace_local_batch8(finish);
   } else {
     trace_local_batch4(finish);
   }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/common/rng.hpp"
+#include "core/map/dynamic_map_detail.hpp"
 #include "tests/map/map_test_util.hpp"
 #include "tests/support/alloc_counter.hpp"
 #include "tests/support/reference_map.hpp"
@@ -199,6 +200,20 @@ TEST(LocalGrid, RaysEndingOnACrossingGiveTheScalarLoopsMap) {
     }
     EXPECT_EQ(snapshot(simd.map), snapshot(scalar.map)) << lanes << " lanes";
   }
+}
+
+TEST(LocalGrid, SixteenLanesOnlyWhereBitIndicesFitThirtyTwoBits) {
+  // The sixteen-lane kernel keeps bit indices in 32-bit lanes; the spare bit is the grid's last.
+  const std::int64_t fits = 0x7FFFFFFF - 64;
+  EXPECT_EQ(detail::kernel_lanes(true, 16, fits), 16);
+  EXPECT_EQ(detail::kernel_lanes(true, 16, fits + 1), 8);
+  EXPECT_EQ(detail::kernel_lanes(true, 16, std::int64_t{1} << 33), 8);  // 256 blocks per edge
+  EXPECT_EQ(detail::kernel_lanes(true, 8, 1000), 8);
+  EXPECT_EQ(detail::kernel_lanes(true, 4, 1000), 4);
+  EXPECT_EQ(detail::kernel_lanes(false, 16, 1000), 4);
+  // 127 blocks per edge (an odd count) is the largest grid with sixteen lanes.
+  EXPECT_EQ(detail::kernel_lanes(true, 16, std::int64_t{127} * 127 * 127 * 1024), 16);
+  EXPECT_EQ(detail::kernel_lanes(true, 16, std::int64_t{129} * 129 * 129 * 1024), 8);
 }
 
 TEST(LocalGrid, LaneCountsOtherThanFourEightOrSixteenAreRejected) {
