@@ -37,7 +37,7 @@ struct DynamicMap::LocalRay {
 };
 
 namespace detail {
-constexpr int kLaneCount = 16;  // two AVX-512 registers of 64-bit lanes (AVX2 uses the first 4)
+constexpr int kLaneCount = 16;  // the lanes' arrays: the AVX-512 kernel's 16 (8, 4 use the first)
 
 // The SIMD kernel's width for a CPU with or without AVX-512, the configured maximum (4, 8 or 16)
 // and the grid's spare bit (its highest bit index): sixteen lanes keep bit indices in 32 bits, so
