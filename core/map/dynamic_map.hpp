@@ -335,15 +335,14 @@ class DynamicMap final : public OccupancyQuery {
   std::int32_t local_box_lanes_[4][4] = {};
   std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
-  bool local_active_ = false;
+  bool local_active_ = false;    // the grid is usable for the current scan
   bool local_simd_ = false;      // the SIMD kernel is used (config and CPU)
   int local_simd_lanes_ = 0;     // its width: 4 (AVX2), 8 or 16 (AVX-512)
   bool local_scan_all_ = false;  // the SIMD kernel ran this scan: flush reads the bitmap
   LocalQueue* local_queue_ = nullptr;
   LocalLanes* local_lanes_ = nullptr;
   std::uint32_t local_queued_ = 0;
-  std::int32_t local_origin_voxel_[3] = {
-      0, 0, 0};  // the origin voxel in grid coordinates  // the grid is usable for the current scan
+  std::int32_t local_origin_voxel_[3] = {0, 0, 0};  // the origin voxel in grid coordinates
 
   std::uint64_t* cache_keys_ = nullptr;
   std::uint32_t* cache_slots_ = nullptr;
