@@ -511,23 +511,51 @@ REVISIT_AVX512 void give_times(Times8& s, __mmask8 k, const Queue& q, std::uint3
   s.dz = _mm512_mask_broadcastsd_pd(s.dz, k, _mm_load_sd(&q.dt[2][r]));
 }
 
-// VoxelRay's choice, branch-free (see trace_local_batch4), as lane masks of the axis stepped.
+// VoxelRay's choice, branch-free (see trace_local_batch4), as all-ones lanes of the axis stepped.
+// A lane's t are never negative (nor -0.0: the set-ups' quotients are +0.0 at the least) and
+// never NaN, so their bits order as signed 64-bit integers do, and the sign of a difference is
+// VoxelRay's "<". Integer lanes, not compare masks: AVX-512's double compares only write mask
+// registers, and with their and/or/not and masked adds the kernel ran at 19.7 Mpts/s on W1-small
+// with eight lanes, 25.4 with these (the mask register operations, not the doubles, were the
+// bottleneck).
 struct Choice8 {
-  __mmask8 x, y, z;
+  __m512i x, y, z;
 };
+REVISIT_AVX512 __m512i less(__m512d a, __m512d b) {
+  return _mm512_srai_epi64(_mm512_sub_epi64(_mm512_castpd_si512(a), _mm512_castpd_si512(b)), 63);
+}
 REVISIT_AVX512 Choice8 choose(const Times8& s) {
-  const __mmask8 c1 = _mm512_cmp_pd_mask(s.tx, s.ty, _CMP_LT_OQ);
-  const __mmask8 c2 = _mm512_cmp_pd_mask(s.tx, s.tz, _CMP_LT_OQ);
-  const __mmask8 c3 = _mm512_cmp_pd_mask(s.ty, s.tz, _CMP_LT_OQ);
-  const __mmask8 mx = static_cast<__mmask8>(c1 & c2);
-  return {mx, static_cast<__mmask8>(~mx & c3), static_cast<__mmask8>(~(mx | c3))};
+  const __m512i c1 = less(s.tx, s.ty);
+  const __m512i c2 = less(s.tx, s.tz);
+  const __m512i c3 = less(s.ty, s.tz);
+  const __m512i x = _mm512_and_si512(c1, c2);
+  return {x, _mm512_andnot_si512(x, c3), _mm512_ternarylogic_epi64(x, c3, c3, 0x03)};  // nor
 }
 
-// The chosen axis's t gets + dt, under the choice's masks (the same double operations per lane).
+// m ? a : b, bit by bit.
+REVISIT_AVX512 __m512i select(__m512i m, __m512i a, __m512i b) {
+  return _mm512_ternarylogic_epi64(m, a, b, 0xCA);
+}
+
+// The stride of the chosen axis (strides and choice in lanes of the same width).
+REVISIT_AVX512 __m512i chosen(__m512i x, __m512i y, __m512i sx, __m512i sy, __m512i sz) {
+  return select(x, sx, select(y, sy, sz));
+}
+
+// The chosen axis's t gets + dt, the others + 0.0 (exact: t is not -0.0).
+REVISIT_AVX512 __m512d plus_where(__m512d t, __m512i m, __m512d dt) {
+  return _mm512_add_pd(t, _mm512_castsi512_pd(_mm512_and_si512(m, _mm512_castpd_si512(dt))));
+}
 REVISIT_AVX512 void advance(Times8& s, const Choice8& c) {
-  s.tx = _mm512_mask_add_pd(s.tx, c.x, s.tx, s.dx);
-  s.ty = _mm512_mask_add_pd(s.ty, c.y, s.ty, s.dy);
-  s.tz = _mm512_mask_add_pd(s.tz, c.z, s.tz, s.dz);
+  s.tx = plus_where(s.tx, c.x, s.dx);
+  s.ty = plus_where(s.ty, c.y, s.dy);
+  s.tz = plus_where(s.tz, c.z, s.dz);
+}
+
+// Two sets' 64-bit lane masks as one register of sixteen 32-bit lane masks (set a: lanes 0-7).
+REVISIT_AVX512 __m512i masks16(__m512i a, __m512i b) {
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  return _mm512_permutex2var_epi32(a, even, b);
 }
 
 // Sixteen lanes' 64-bit values (strides, bit indices, steps left) as 32-bit lanes, and back.
@@ -544,8 +572,9 @@ REVISIT_AVX512 void widen16(__m512i x, std::int64_t* v) {
 
 }  // namespace
 
-// The kernel with AVX-512 on eight lanes: comparisons give lane masks, and the chosen axis's t
-// and the bit index are updated under them (the same double operations per lane). A lane whose
+// The kernel with AVX-512 on eight lanes: integer comparisons of the t give lane masks (choose),
+// and the chosen axis's t and the bit index are updated under them (the same double operations
+// per lane). A lane whose
 // ray ends takes the next queued ray in place (masked broadcasts), so the others run on without
 // a store and reload. (Loops, not lambdas: a lambda would not get this function's target.)
 __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(bool finish) {
@@ -591,8 +620,7 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(
       asm volatile("" : : "r"(word), "r"(mask) : "memory");
       for (int l = 0; l < 8; ++l) lin[word[l]] |= mask[l];
       const Choice8 c = choose(s);
-      bit = _mm512_add_epi64(
-          bit, _mm512_mask_blend_epi64(c.x, _mm512_mask_blend_epi64(c.y, sz, sy), sx));
+      bit = _mm512_add_epi64(bit, chosen(c.x, c.y, sx, sy, sz));
       advance(s, c);
       rem = _mm512_sub_epi64(rem, one);
       idle = _mm512_testn_epi64_mask(rem, rem);
@@ -663,10 +691,7 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16
       for (int l = 0; l < 16; ++l) lin[word[l]] |= mask[l];
       const Choice8 c0 = choose(s0);
       const Choice8 c1 = choose(s1);
-      bit = _mm512_add_epi32(
-          bit, _mm512_mask_blend_epi32(_mm512_kunpackb(c1.x, c0.x),
-                                       _mm512_mask_blend_epi32(_mm512_kunpackb(c1.y, c0.y), sz, sy),
-                                       sx));
+      bit = _mm512_add_epi32(bit, chosen(masks16(c0.x, c1.x), masks16(c0.y, c1.y), sx, sy, sz));
       advance(s0, c0);
       advance(s1, c1);
       rem = _mm512_sub_epi32(rem, one);

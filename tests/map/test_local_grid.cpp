@@ -202,6 +202,33 @@ TEST(LocalGrid, RaysEndingOnACrossingGiveTheScalarLoopsMap) {
   }
 }
 
+// The AVX-512 kernels compare t as 64-bit integers, which orders doubles only while none is
+// negative, -0.0 included. An origin on voxel faces, edges and corners starts rays going down
+// those axes at t = +0.0 (ties of zeros on two or three axes at a corner); they must give the
+// scalar loop's map.
+TEST(LocalGrid, RaysFromAnOriginOnVoxelFacesGiveTheScalarLoopsMap) {
+  for (std::uint32_t lanes : {4u, 8u, 16u}) {
+    ScalarAndKernel maps(0.25f, 1 << 12, lanes);
+    if (!maps.has_kernel()) continue;  // not on this CPU
+    test::OwnedMap& scalar = maps.scalar;
+    test::OwnedMap& simd = maps.simd;
+    Rng rng(60 + lanes);
+    const Eigen::Vector3f origins[] = {{0.0f, 0.1f, 0.1f},  {0.1f, -0.25f, 0.1f},
+                                       {0.5f, 0.25f, 0.1f}, {0.1f, 0.5f, -0.75f},
+                                       {0.0f, 0.0f, 0.0f},  {-0.25f, 0.5f, 0.75f}};
+    for (const Eigen::Vector3f& o : origins) {
+      std::vector<Eigen::Vector3f> pts;
+      for (int i = 0; i < 200; ++i) {
+        pts.push_back(o + Eigen::Vector3f(rng.uniform(-2.0f, 2.0f), rng.uniform(-2.0f, 2.0f),
+                                          rng.uniform(-2.0f, 2.0f)));
+      }
+      ASSERT_EQ(scalar.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
+      ASSERT_EQ(simd.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
+    }
+    EXPECT_EQ(snapshot(simd.map), snapshot(scalar.map)) << lanes << " lanes";
+  }
+}
+
 TEST(LocalGrid, SixteenLanesOnlyWhereBitIndicesFitThirtyTwoBits) {
   // The sixteen-lane kernel keeps bit indices in 32-bit lanes; the spare bit is the grid's last.
   const std::int64_t fits = 0x7FFFFFFF - 64;
