@@ -519,17 +519,14 @@ REVISIT_AVX512 void give_times(Times8& s, __mmask8 k, const Queue& q, std::uint3
 // with eight lanes, 25.4 with these (the mask register operations, not the doubles, were the
 // bottleneck).
 struct Choice8 {
-  __m512i x, y, z;
+  __m512i x;           // lanes that step x
+  __m512i y_if_not_x;  // of the others, those that step y (the rest step z)
 };
 REVISIT_AVX512 __m512i less(__m512d a, __m512d b) {
   return _mm512_srai_epi64(_mm512_sub_epi64(_mm512_castpd_si512(a), _mm512_castpd_si512(b)), 63);
 }
 REVISIT_AVX512 Choice8 choose(const Times8& s) {
-  const __m512i c1 = less(s.tx, s.ty);
-  const __m512i c2 = less(s.tx, s.tz);
-  const __m512i c3 = less(s.ty, s.tz);
-  const __m512i x = _mm512_and_si512(c1, c2);
-  return {x, _mm512_andnot_si512(x, c3), _mm512_ternarylogic_epi64(x, c3, c3, 0x03)};  // nor
+  return {_mm512_and_si512(less(s.tx, s.ty), less(s.tx, s.tz)), less(s.ty, s.tz)};
 }
 
 // m ? a : b, bit by bit.
@@ -538,18 +535,20 @@ REVISIT_AVX512 __m512i select(__m512i m, __m512i a, __m512i b) {
 }
 
 // The stride of the chosen axis (strides and choice in lanes of the same width).
-REVISIT_AVX512 __m512i chosen(__m512i x, __m512i y, __m512i sx, __m512i sy, __m512i sz) {
-  return select(x, sx, select(y, sy, sz));
+REVISIT_AVX512 __m512i chosen(__m512i x, __m512i y_if_not_x, __m512i sx, __m512i sy, __m512i sz) {
+  return select(x, sx, select(y_if_not_x, sy, sz));
 }
 
-// The chosen axis's t gets + dt, the others + 0.0 (exact: t is not -0.0).
-REVISIT_AVX512 __m512d plus_where(__m512d t, __m512i m, __m512d dt) {
-  return _mm512_add_pd(t, _mm512_castsi512_pd(_mm512_and_si512(m, _mm512_castpd_si512(dt))));
+// The chosen axis's t gets + dt, the others + 0.0 (exact: t is not -0.0). The y and z increments
+// each in one ternary-logic operation: dt & ~x & y_if_not_x, dt & ~x & ~y_if_not_x.
+REVISIT_AVX512 __m512d plus_bits(__m512d t, __m512i dt_bits) {
+  return _mm512_add_pd(t, _mm512_castsi512_pd(dt_bits));
 }
 REVISIT_AVX512 void advance(Times8& s, const Choice8& c) {
-  s.tx = plus_where(s.tx, c.x, s.dx);
-  s.ty = plus_where(s.ty, c.y, s.dy);
-  s.tz = plus_where(s.tz, c.z, s.dz);
+  const __m512i y = c.y_if_not_x;
+  s.tx = plus_bits(s.tx, _mm512_and_si512(c.x, _mm512_castpd_si512(s.dx)));
+  s.ty = plus_bits(s.ty, _mm512_ternarylogic_epi64(c.x, y, _mm512_castpd_si512(s.dy), 0x08));
+  s.tz = plus_bits(s.tz, _mm512_ternarylogic_epi64(c.x, y, _mm512_castpd_si512(s.dz), 0x02));
 }
 
 // Two sets' 64-bit lane masks as one register of sixteen 32-bit lane masks (set a: lanes 0-7).
@@ -620,7 +619,7 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(
       asm volatile("" : : "r"(word), "r"(mask) : "memory");
       for (int l = 0; l < 8; ++l) lin[word[l]] |= mask[l];
       const Choice8 c = choose(s);
-      bit = _mm512_add_epi64(bit, chosen(c.x, c.y, sx, sy, sz));
+      bit = _mm512_add_epi64(bit, chosen(c.x, c.y_if_not_x, sx, sy, sz));
       advance(s, c);
       rem = _mm512_sub_epi64(rem, one);
       idle = _mm512_testn_epi64_mask(rem, rem);
@@ -696,7 +695,8 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16
       }
       const Choice8 c0 = choose(s0);
       const Choice8 c1 = choose(s1);
-      bit = _mm512_add_epi32(bit, chosen(masks16(c0.x, c1.x), masks16(c0.y, c1.y), sx, sy, sz));
+      bit = _mm512_add_epi32(
+          bit, chosen(masks16(c0.x, c1.x), masks16(c0.y_if_not_x, c1.y_if_not_x), sx, sy, sz));
       advance(s0, c0);
       advance(s1, c1);
       rem = _mm512_sub_epi32(rem, one);
