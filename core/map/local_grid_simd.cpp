@@ -522,11 +522,14 @@ struct Choice8 {
   __m512i x;           // lanes that step x
   __m512i y_if_not_x;  // of the others, those that step y (the rest step z)
 };
-REVISIT_AVX512 __m512i less(__m512d a, __m512d b) {
-  return _mm512_srai_epi64(_mm512_sub_epi64(_mm512_castpd_si512(a), _mm512_castpd_si512(b)), 63);
+// a - b as integers: negative where a < b.
+REVISIT_AVX512 __m512i minus(__m512d a, __m512d b) {
+  return _mm512_sub_epi64(_mm512_castpd_si512(a), _mm512_castpd_si512(b));
 }
 REVISIT_AVX512 Choice8 choose(const Times8& s) {
-  return {_mm512_and_si512(less(s.tx, s.ty), less(s.tx, s.tz)), less(s.ty, s.tz)};
+  // x where both differences are negative: the sign of their and.
+  const __m512i x = _mm512_and_si512(minus(s.tx, s.ty), minus(s.tx, s.tz));
+  return {_mm512_srai_epi64(x, 63), _mm512_srai_epi64(minus(s.ty, s.tz), 63)};
 }
 
 // m ? a : b, bit by bit.
