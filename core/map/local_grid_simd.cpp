@@ -639,7 +639,7 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch8(
 
 // trace_local_batch8 on sixteen lanes, for a grid whose bit indices fit 32 bits (init picks it):
 // the rays' t and dt in two sets of eight doubles that step in turn, so each set's
-// compare-mask-add chain runs while the other's marks are stored (W1 at 0.05 m +10 % over one
+// choose-and-add chain runs while the other's marks are stored (W1 at 0.05 m +10 % over one
 // set); their strides, bit indices and steps left in one register of sixteen 32-bit lanes, so
 // one add, one subtraction and one test serve both sets (W1-small 27.8 against 26.5 Mpts/s with
 // 64-bit lanes). The bitmap is marked in 32-bit words. A lane whose ray ends waits until a
