@@ -249,13 +249,12 @@ class DynamicMap final : public OccupancyQuery {
   unsigned queue_local8_avx512(const float o[3], const double a[3], const std::int32_t ka[3],
                                const float* xyz, float limit, unsigned valid);
   unsigned queue_ends4(const double a[3], const std::int32_t ka[3], const float* ex,
-                       const float* ey, const float* ez, unsigned direct, unsigned cut);
+                       const float* ey, const float* ez, unsigned direct, unsigned cut,
+                       std::int32_t* kb);
   unsigned queue_ends8(const double a[3], const std::int32_t ka[3], const float end[3][8],
                        unsigned direct, unsigned cut);
-  void commit_lanes(unsigned lanes, unsigned hits, unsigned with_steps, int width,
-                    const std::int32_t* kb);
-  void note_local_ends4(unsigned lanes, unsigned hits, const std::int32_t* kx,
-                        const std::int32_t* ky, const std::int32_t* kz);
+  void commit_lanes(unsigned with_steps);
+  void note_local_ends8(unsigned lanes, unsigned hits, const std::int32_t* kb);
   void merge_local_box_lanes();
   struct LocalLanes;  // the SIMD kernel's lanes
   void trace_local_batch(bool finish);
@@ -330,9 +329,9 @@ class DynamicMap final : public OccupancyQuery {
   // stays the origin's).
   std::int32_t local_box_lo_[3] = {0, 0, 0};
   std::int32_t local_box_hi_[3] = {0, 0, 0};
-  // The SIMD set-ups' part of that box in y and z (the flush's rows), per lane of four: y lo,
+  // The SIMD set-ups' part of that box in y and z (the flush's rows), per lane of eight: y lo,
   // y hi, z lo, z hi; merged into local_box_* when the flush reads the bitmap.
-  std::int32_t local_box_lanes_[4][4] = {};
+  std::int32_t local_box_lanes_[4][8] = {};
   std::uint64_t local_m0_ = 0;
   std::uint32_t local_used_ = 0;
   bool local_active_ = false;    // the grid is usable for the current scan

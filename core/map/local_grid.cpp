@@ -28,7 +28,7 @@ bool DynamicMap::begin_local_scan(const double a[3], const std::int32_t ka[3]) {
   }
   local_lz_ = static_cast<std::uint32_t>(ka[2] & 7);
   for (int i = 0; i < 3; ++i) local_box_lo_[i] = local_box_hi_[i] = ka[i];
-  for (int l = 0; l < 4; ++l) {
+  for (int l = 0; l < 8; ++l) {
     local_box_lanes_[0][l] = local_box_lanes_[1][l] = ka[1];
     local_box_lanes_[2][l] = local_box_lanes_[3][l] = ka[2];
   }
@@ -208,7 +208,7 @@ void DynamicMap::trace_local_resume(LocalRay& r, std::int64_t bit) {
 }
 
 void DynamicMap::merge_local_box_lanes() {
-  for (int l = 0; l < 4; ++l) {
+  for (int l = 0; l < 8; ++l) {
     local_box_lo_[1] =
         local_box_lanes_[0][l] < local_box_lo_[1] ? local_box_lanes_[0][l] : local_box_lo_[1];
     local_box_hi_[1] =

@@ -12,63 +12,56 @@ namespace revisit::map {
 using namespace detail;  // NOLINT(google-build-using-namespace): the implementation's own helpers
 
 #if defined(REVISIT_MAP_AVX2)
-// After a set-up stored the lanes with steps (with_steps) at the queue's end: the ends of every
-// queued lane (lanes) are noted, those of the uncut ones (hits) as hits, and a full queue is
-// traced. kb: [3][width], lane l of axis i at i * width + l.
-__attribute__((always_inline)) inline void DynamicMap::commit_lanes(unsigned lanes, unsigned hits,
-                                                                    unsigned with_steps, int width,
-                                                                    const std::int32_t* kb) {
-  for (int g = 0; g < width; g += 4) {
-    note_local_ends4((lanes >> g) & 15u, (hits >> g) & 15u, kb + g, kb + width + g,
-                     kb + 2 * width + g);
-  }
+// After a set-up stored the lanes with steps (with_steps) at the queue's end: they join the
+// queue, and a full queue is traced.
+__attribute__((always_inline)) inline void DynamicMap::commit_lanes(unsigned with_steps) {
   local_queued_ += static_cast<std::uint32_t>(__builtin_popcount(with_steps));
   if (local_queued_ >= kLocalBatch) trace_local_batch(false);
 }
 
-// note_local_end for the ends of four lanes (those in lanes; hits: those whose end is a hit), with
-// the indices computed side by side: the box in y and z grows lane by lane (local_box_lanes_).
-__attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends4(unsigned lanes,
+// note_local_end for the ends of eight lanes (those in lanes; hits: those whose end is a hit),
+// with the indices computed side by side: the box in y and z grows lane by lane
+// (local_box_lanes_). kb: [3][8], lane l of axis i at i * 8 + l.
+__attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::note_local_ends8(unsigned lanes,
                                                                            unsigned hits,
-                                                                           const std::int32_t* kx,
-                                                                           const std::int32_t* ky,
-                                                                           const std::int32_t* kz) {
+                                                                           const std::int32_t* kb) {
   if (lanes == 0) return;
-  const __m128i bits = _mm_set_epi32(8, 4, 2, 1);
-  const __m128i in =
-      _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(static_cast<int>(lanes)), bits), bits);
-  const __m128i y = _mm_loadu_si128(reinterpret_cast<const __m128i*>(ky));
-  const __m128i z = _mm_loadu_si128(reinterpret_cast<const __m128i*>(kz));
-  __m128i* const box = reinterpret_cast<__m128i*>(local_box_lanes_);
-  const __m128i box_ylo = _mm_loadu_si128(box + 0);
-  const __m128i box_yhi = _mm_loadu_si128(box + 1);
-  const __m128i box_zlo = _mm_loadu_si128(box + 2);
-  const __m128i box_zhi = _mm_loadu_si128(box + 3);
-  _mm_storeu_si128(box + 0, _mm_min_epi32(box_ylo, _mm_blendv_epi8(box_ylo, y, in)));
-  _mm_storeu_si128(box + 1, _mm_max_epi32(box_yhi, _mm_blendv_epi8(box_yhi, y, in)));
-  _mm_storeu_si128(box + 2, _mm_min_epi32(box_zlo, _mm_blendv_epi8(box_zlo, z, in)));
-  _mm_storeu_si128(box + 3, _mm_max_epi32(box_zhi, _mm_blendv_epi8(box_zhi, z, in)));
+  const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  const __m256i in =
+      _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(static_cast<int>(lanes)), bits), bits);
+  const __m256i y = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kb + 8));
+  const __m256i z = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(kb + 16));
+  __m256i* const box = reinterpret_cast<__m256i*>(local_box_lanes_);
+  const __m256i box_ylo = _mm256_loadu_si256(box + 0);
+  const __m256i box_yhi = _mm256_loadu_si256(box + 1);
+  const __m256i box_zlo = _mm256_loadu_si256(box + 2);
+  const __m256i box_zhi = _mm256_loadu_si256(box + 3);
+  _mm256_storeu_si256(box + 0, _mm256_min_epi32(box_ylo, _mm256_blendv_epi8(box_ylo, y, in)));
+  _mm256_storeu_si256(box + 1, _mm256_max_epi32(box_yhi, _mm256_blendv_epi8(box_yhi, y, in)));
+  _mm256_storeu_si256(box + 2, _mm256_min_epi32(box_zlo, _mm256_blendv_epi8(box_zlo, z, in)));
+  _mm256_storeu_si256(box + 3, _mm256_max_epi32(box_zhi, _mm256_blendv_epi8(box_zhi, z, in)));
+  if (hits == 0) return;
   // mark_local_hit's indices: block (x >> 3) + dim ((y >> 3) + dim (z >> 3)) of the grid
   // coordinates, word z & 7 of its hits, bit (x & 7) | (y & 7) << 3.
-  const __m128i gx = _mm_sub_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(kx)),
-                                   _mm_set1_epi32(8 * local_lo_[0]));
-  const __m128i gy = _mm_sub_epi32(y, _mm_set1_epi32(8 * local_lo_[1]));
-  const __m128i gz = _mm_sub_epi32(z, _mm_set1_epi32(8 * local_lo_[2]));
-  const __m128i dim = _mm_set1_epi32(static_cast<int>(local_dim_));
-  const __m128i seven = _mm_set1_epi32(7);
-  const __m128i block = _mm_add_epi32(
-      _mm_srli_epi32(gx, 3),
-      _mm_mullo_epi32(
-          dim, _mm_add_epi32(_mm_srli_epi32(gy, 3), _mm_mullo_epi32(dim, _mm_srli_epi32(gz, 3)))));
-  alignas(16) std::uint32_t blocks[4];
-  alignas(16) std::uint32_t words[4];
-  alignas(16) std::uint32_t shifts[4];
-  _mm_store_si128(reinterpret_cast<__m128i*>(blocks), block);
-  _mm_store_si128(reinterpret_cast<__m128i*>(words),
-                  _mm_add_epi32(_mm_slli_epi32(block, 3), _mm_and_si128(gz, seven)));
-  _mm_store_si128(
-      reinterpret_cast<__m128i*>(shifts),
-      _mm_or_si128(_mm_and_si128(gx, seven), _mm_slli_epi32(_mm_and_si128(gy, seven), 3)));
+  const __m256i gx = _mm256_sub_epi32(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(kb)),
+                                      _mm256_set1_epi32(8 * local_lo_[0]));
+  const __m256i gy = _mm256_sub_epi32(y, _mm256_set1_epi32(8 * local_lo_[1]));
+  const __m256i gz = _mm256_sub_epi32(z, _mm256_set1_epi32(8 * local_lo_[2]));
+  const __m256i dim = _mm256_set1_epi32(static_cast<int>(local_dim_));
+  const __m256i seven = _mm256_set1_epi32(7);
+  const __m256i block = _mm256_add_epi32(
+      _mm256_srli_epi32(gx, 3),
+      _mm256_mullo_epi32(dim, _mm256_add_epi32(_mm256_srli_epi32(gy, 3),
+                                               _mm256_mullo_epi32(dim, _mm256_srli_epi32(gz, 3)))));
+  alignas(32) std::uint32_t blocks[8];
+  alignas(32) std::uint32_t words[8];
+  alignas(32) std::uint32_t shifts[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(blocks), block);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(words),
+                     _mm256_add_epi32(_mm256_slli_epi32(block, 3), _mm256_and_si256(gz, seven)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(shifts),
+                     _mm256_or_si256(_mm256_and_si256(gx, seven),
+                                     _mm256_slli_epi32(_mm256_and_si256(gy, seven), 3)));
   std::uint64_t* const hit_masks = local_masks_ + local_hit_words_;
   for (unsigned rest = hits; rest != 0; rest &= rest - 1u) {
     const int l = __builtin_ctz(rest);
@@ -145,7 +138,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[
                                                                  const std::int32_t ka[3],
                                                                  const float* ex, const float* ey,
                                                                  const float* ez, unsigned direct,
-                                                                 unsigned cut) {
+                                                                 unsigned cut, std::int32_t* kb) {
   unsigned lanes = direct | cut;
   if (lanes == 0) return 0;
   const float* const p[3] = {ex, ey, ez};
@@ -154,14 +147,13 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[
   __m256d t[3], dt[3];
   __m256i stride[3];
   __m256i total = _mm256_setzero_si256();
-  alignas(16) std::int32_t kb[3][4];
   const __m256d never = _mm256_set1_pd(VoxelRay::kNever);
   const __m256d neg_zero = _mm256_set1_pd(-0.0);
   __m256d clear = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
   for (int i = 0; i < 3; ++i) {
     const __m256d b = _mm256_mul_pd(_mm256_cvtps_pd(_mm_load_ps(p[i])), _mm256_set1_pd(inv_res_));
     const __m128i k = _mm256_cvttpd_epi32(_mm256_floor_pd(b));
-    _mm_store_si128(reinterpret_cast<__m128i*>(kb[i]), k);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(kb + 8 * i), k);
     const __m256i diff = _mm256_sub_epi64(_mm256_cvtepi32_epi64(k), _mm256_set1_epi64x(ka[i]));
     const __m256i pos = _mm256_cmpgt_epi64(diff, _mm256_setzero_si256());
     const __m256i neg = _mm256_cmpgt_epi64(_mm256_setzero_si256(), diff);
@@ -210,7 +202,7 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_ends4(const double a[
                         compress4(stride[i], with_steps));
   }
   _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.total + n), compress4(total, with_steps));
-  commit_lanes(lanes, lanes & direct, with_steps, 4, &kb[0][0]);
+  commit_lanes(with_steps);
   return lanes;
 }
 
@@ -224,10 +216,14 @@ __attribute__((target("avx2"))) unsigned DynamicMap::queue_local8_avx2(
   float_ends8(o, xyz, limit, end, &direct, &cut);
   direct &= valid;
   cut &= valid;
-  unsigned queued = queue_ends4(a, ka, end[0], end[1], end[2], direct & 15u, cut & 15u);
+  alignas(32) std::int32_t kb[3][8] = {};
+  unsigned queued = queue_ends4(a, ka, end[0], end[1], end[2], direct & 15u, cut & 15u, &kb[0][0]);
   if ((valid >> 4) != 0) {
-    queued |= queue_ends4(a, ka, end[0] + 4, end[1] + 4, end[2] + 4, direct >> 4, cut >> 4) << 4;
+    queued |=
+        queue_ends4(a, ka, end[0] + 4, end[1] + 4, end[2] + 4, direct >> 4, cut >> 4, &kb[0][4])
+        << 4;
   }
+  note_local_ends8(queued, queued & direct, &kb[0][0]);
   return queued;
 }
 #endif
@@ -299,7 +295,8 @@ __attribute__((target("avx512f"), always_inline)) inline unsigned DynamicMap::qu
     _mm512_storeu_si512(q.stride[i] + n, _mm512_maskz_compress_epi64(with_steps, stride[i]));
   }
   _mm512_storeu_si512(q.total + n, _mm512_maskz_compress_epi64(with_steps, total));
-  commit_lanes(lanes, lanes & direct, with_steps, 8, &kb[0][0]);
+  commit_lanes(with_steps);
+  note_local_ends8(lanes, lanes & direct, &kb[0][0]);
   return lanes;
 }
 
