@@ -175,31 +175,40 @@ TEST(LocalGrid, EightLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_s
 
 TEST(LocalGrid, SixteenLaneKernelGivesTheScalarLoopsMap) { expect_kernel_matches_scalar(16); }
 
+// Scans at 0.25 m voxels (2.9 m max range) from make_scan(rng, scan, origin, points), rng seeded
+// with seed + lanes, into the scalar loop and each kernel this CPU has: the maps must be equal.
+template <class MakeScan>
+void expect_kernels_match_scalar_on(int scans, std::uint64_t seed, MakeScan make_scan) {
+  for (std::uint32_t lanes : {4u, 8u, 16u}) {
+    ScalarAndKernel maps(0.25f, 1 << 12, lanes);
+    if (!maps.has_kernel()) continue;  // not on this CPU
+    Rng rng(seed + lanes);
+    for (int scan = 0; scan < scans; ++scan) {
+      Eigen::Vector3f o;
+      std::vector<Eigen::Vector3f> pts;
+      make_scan(rng, scan, o, pts);
+      ASSERT_EQ(maps.scalar.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
+      ASSERT_EQ(maps.simd.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
+    }
+    EXPECT_EQ(snapshot(maps.simd.map), snapshot(maps.scalar.map)) << lanes << " lanes";
+  }
+}
+
 // The kernels stop no axis at kNever, which is exact only while a ray's end keeps clear of the
 // crossing after it. Points on a 0.25 m lattice at 0.25 m voxels end exactly on crossings: going
 // down on x to a crossing and up on y to one puts x's next crossing and y's last at t = 1. Such
 // rays must take the exact scalar walk and give the scalar loop's map.
 TEST(LocalGrid, RaysEndingOnACrossingGiveTheScalarLoopsMap) {
-  for (std::uint32_t lanes : {4u, 8u, 16u}) {
-    ScalarAndKernel maps(0.25f, 1 << 12, lanes);
-    if (!maps.has_kernel()) continue;  // not on this CPU
-    test::OwnedMap& scalar = maps.scalar;
-    test::OwnedMap& simd = maps.simd;
-    Rng rng(70 + lanes);
-    for (int scan = 0; scan < 20; ++scan) {
-      const Eigen::Vector3f o(0.125f + 0.25f * static_cast<float>(rng.below(4)),
-                              0.125f + 0.25f * static_cast<float>(rng.below(4)), 0.1f);
-      std::vector<Eigen::Vector3f> pts;
-      for (int i = 0; i < 200; ++i) {
-        pts.emplace_back(0.25f * (static_cast<float>(rng.below(21)) - 10.0f),
-                         0.25f * (static_cast<float>(rng.below(21)) - 10.0f),
-                         0.25f * (static_cast<float>(rng.below(9)) - 4.0f));
-      }
-      ASSERT_EQ(scalar.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
-      ASSERT_EQ(simd.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
-    }
-    EXPECT_EQ(snapshot(simd.map), snapshot(scalar.map)) << lanes << " lanes";
-  }
+  expect_kernels_match_scalar_on(
+      20, 70, [](Rng& rng, int, Eigen::Vector3f& o, std::vector<Eigen::Vector3f>& pts) {
+        o = Eigen::Vector3f(0.125f + 0.25f * static_cast<float>(rng.below(4)),
+                            0.125f + 0.25f * static_cast<float>(rng.below(4)), 0.1f);
+        for (int i = 0; i < 200; ++i) {
+          pts.emplace_back(0.25f * (static_cast<float>(rng.below(21)) - 10.0f),
+                           0.25f * (static_cast<float>(rng.below(21)) - 10.0f),
+                           0.25f * (static_cast<float>(rng.below(9)) - 4.0f));
+        }
+      });
 }
 
 // The AVX-512 kernels compare t as 64-bit integers, which orders doubles only while none is
@@ -207,26 +216,17 @@ TEST(LocalGrid, RaysEndingOnACrossingGiveTheScalarLoopsMap) {
 // those axes at t = +0.0 (ties of zeros on two or three axes at a corner); they must give the
 // scalar loop's map.
 TEST(LocalGrid, RaysFromAnOriginOnVoxelFacesGiveTheScalarLoopsMap) {
-  for (std::uint32_t lanes : {4u, 8u, 16u}) {
-    ScalarAndKernel maps(0.25f, 1 << 12, lanes);
-    if (!maps.has_kernel()) continue;  // not on this CPU
-    test::OwnedMap& scalar = maps.scalar;
-    test::OwnedMap& simd = maps.simd;
-    Rng rng(60 + lanes);
-    const Eigen::Vector3f origins[] = {{0.0f, 0.1f, 0.1f},  {0.1f, -0.25f, 0.1f},
-                                       {0.5f, 0.25f, 0.1f}, {0.1f, 0.5f, -0.75f},
-                                       {0.0f, 0.0f, 0.0f},  {-0.25f, 0.5f, 0.75f}};
-    for (const Eigen::Vector3f& o : origins) {
-      std::vector<Eigen::Vector3f> pts;
-      for (int i = 0; i < 200; ++i) {
-        pts.push_back(o + Eigen::Vector3f(rng.uniform(-2.0f, 2.0f), rng.uniform(-2.0f, 2.0f),
-                                          rng.uniform(-2.0f, 2.0f)));
-      }
-      ASSERT_EQ(scalar.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
-      ASSERT_EQ(simd.map.insert_scan(o, pts.data(), pts.size(), 2.9f), Status::kOk);
-    }
-    EXPECT_EQ(snapshot(simd.map), snapshot(scalar.map)) << lanes << " lanes";
-  }
+  static const Eigen::Vector3f kOrigins[] = {{0.0f, 0.1f, 0.1f},  {0.1f, -0.25f, 0.1f},
+                                             {0.5f, 0.25f, 0.1f}, {0.1f, 0.5f, -0.75f},
+                                             {0.0f, 0.0f, 0.0f},  {-0.25f, 0.5f, 0.75f}};
+  expect_kernels_match_scalar_on(
+      6, 60, [](Rng& rng, int scan, Eigen::Vector3f& o, std::vector<Eigen::Vector3f>& pts) {
+        o = kOrigins[scan];
+        for (int i = 0; i < 200; ++i) {
+          pts.push_back(o + Eigen::Vector3f(rng.uniform(-2.0f, 2.0f), rng.uniform(-2.0f, 2.0f),
+                                            rng.uniform(-2.0f, 2.0f)));
+        }
+      });
 }
 
 TEST(LocalGrid, SixteenLanesOnlyWhereBitIndicesFitThirtyTwoBits) {
