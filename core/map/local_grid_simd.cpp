@@ -386,9 +386,10 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
   __m256i sy = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[1]));
   __m256i sz = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.stride[2]));
   __m256i bit = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.bit));
-  __m256i rem = _mm256_load_si256(reinterpret_cast<const __m256i*>(L.rem));
-  unsigned idle =
-      static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(rem, zero))));
+  // Steps left, negated: a lane is done when its count's sign bit clears, which one movemask
+  // reads (no compare).
+  __m256i rem = _mm256_sub_epi64(zero, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.rem)));
+  unsigned idle = 15u & ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(rem)));
   for (;;) {
     // Idle lanes (steps left 0) take the next queued rays with steps; the walk runs while every
     // lane has one.
@@ -408,7 +409,7 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       sy = _mm256_blendv_epi8(sy, _mm256_set1_epi64x(q.stride[1][r]), lane);
       sz = _mm256_blendv_epi8(sz, _mm256_set1_epi64x(q.stride[2][r]), lane);
       bit = _mm256_blendv_epi8(bit, _mm256_set1_epi64x(origin_bit), lane);
-      rem = _mm256_blendv_epi8(rem, _mm256_set1_epi64x(q.total[r]), lane);
+      rem = _mm256_blendv_epi8(rem, _mm256_set1_epi64x(-q.total[r]), lane);
       idle &= idle - 1u;
     }
     if (idle != 0) break;  // the queue is empty
@@ -438,9 +439,8 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       tx = _mm256_add_pd(tx, _mm256_and_pd(mx, dx));
       ty = _mm256_add_pd(ty, _mm256_and_pd(my, dy));
       tz = _mm256_add_pd(tz, _mm256_andnot_pd(not_z, dz));
-      rem = _mm256_sub_epi64(rem, one);
-      idle = static_cast<unsigned>(
-          _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpeq_epi64(rem, zero))));
+      rem = _mm256_add_epi64(rem, one);
+      idle = 15u & ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(rem)));
     } while (idle == 0);
   }
   _mm256_store_pd(L.t[0], tx);
@@ -453,7 +453,7 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[1]), sy);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.stride[2]), sz);
   _mm256_store_si256(reinterpret_cast<__m256i*>(L.bit), bit);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(L.rem), rem);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.rem), _mm256_sub_epi64(zero, rem));
   if (finish) finish_lanes(kWidth);
 }
 
