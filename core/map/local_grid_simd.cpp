@@ -389,7 +389,8 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
   // Steps left, negated: a lane is done when its count's sign bit clears, which one movemask
   // reads (no compare).
   __m256i rem = _mm256_sub_epi64(zero, _mm256_load_si256(reinterpret_cast<const __m256i*>(L.rem)));
-  unsigned idle = 15u & ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(rem)));
+  unsigned signs = static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(rem)));
+  unsigned idle = 15u & ~signs;
   for (;;) {
     // Idle lanes (steps left 0) take the next queued rays with steps; the walk runs while every
     // lane has one.
@@ -440,8 +441,9 @@ __attribute__((target("avx2,bmi,bmi2"))) void DynamicMap::trace_local_batch4(boo
       ty = _mm256_add_pd(ty, _mm256_and_pd(my, dy));
       tz = _mm256_add_pd(tz, _mm256_andnot_pd(not_z, dz));
       rem = _mm256_add_epi64(rem, one);
-      idle = 15u & ~static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(rem)));
-    } while (idle == 0);
+      signs = static_cast<unsigned>(_mm256_movemask_pd(_mm256_castsi256_pd(rem)));
+    } while (signs == 15u);  // every lane still negative: stepping
+    idle = 15u & ~signs;
   }
   _mm256_store_pd(L.t[0], tx);
   _mm256_store_pd(L.t[1], ty);
