@@ -687,13 +687,17 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16
       alignas(64) std::uint64_t pair[16];
       const __m512i w = _mm512_srli_epi32(bit, 5);
       const __m512i m = _mm512_sllv_epi32(one, _mm512_and_si512(bit, low5));
-      _mm512_store_si512(pair, _mm512_unpacklo_epi32(w, m));
-      _mm512_store_si512(pair + 8, _mm512_unpackhi_epi32(w, m));
-      // Each lane's word and mask as one 64-bit pair: one load and a shift per mark, not two loads
-      // (W1-small 30.1 against 26.8 Mpts/s).
+      _mm512_store_si512(pair, _mm512_unpacklo_epi32(m, w));
+      _mm512_store_si512(pair + 8, _mm512_unpackhi_epi32(m, w));
+      // Each lane's mask and word as one 64-bit pair (mask low, word high): one load and a shift
+      // per mark, not two loads (W1-small 30.1 against 26.8 Mpts/s). The word comes out by shrx
+      // with the count in a register GCC cannot see is 32: with a constant it copies and shifts,
+      // and the mask low needs no zero extension, so a mark is three instructions, not four (+2 %).
       asm volatile("" : : "r"(pair) : "memory");  // as in trace_local_batch8
+      unsigned word_shift = 32;
+      asm("" : "+r"(word_shift));
       for (int l = 0; l < 16; ++l) {
-        lin[static_cast<std::uint32_t>(pair[l])] |= static_cast<std::uint32_t>(pair[l] >> 32);
+        lin[pair[l] >> word_shift] |= static_cast<std::uint32_t>(pair[l]);
       }
       const Choice8 c0 = choose(s0);
       const Choice8 c1 = choose(s1);
