@@ -692,7 +692,9 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16
       // Each lane's mask and word as one 64-bit pair (mask low, word high): one load and a shift
       // per mark, not two loads (W1-small 30.1 against 26.8 Mpts/s). The word comes out by shrx
       // with the count in a register GCC cannot see is 32: with a constant it copies and shifts,
-      // and the mask low needs no zero extension, so a mark is three instructions, not four (+2 %).
+      // and the mask low needs no zero extension, so a mark is three instructions, not four
+      // (W1-small +2.4 % over six alternating rounds in a slow hour of the VM, within noise in a
+      // fast one).
       asm volatile("" : : "r"(pair) : "memory");  // as in trace_local_batch8
       unsigned word_shift = 32;
       asm("" : "+r"(word_shift));
