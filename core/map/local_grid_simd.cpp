@@ -665,6 +665,8 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16
   const __m512i low5 = _mm512_set1_epi32(31);
   const __m512i zero = _mm512_setzero_si512();
   const __m512i spare = _mm512_set1_epi32(static_cast<int>(local_spare_bit()));
+  unsigned word_shift = 32;  // the marks' shrx count, unknown to GCC (see below)
+  asm("" : "+r"(word_shift));
   unsigned idle = _mm512_cmple_epi32_mask(rem, zero);
   for (;;) {
     while (idle != 0) {
@@ -696,8 +698,6 @@ __attribute__((target("avx512f,bmi,bmi2"))) void DynamicMap::trace_local_batch16
       // (W1-small +2.4 % over six alternating rounds in a slow hour of the VM, within noise in a
       // fast one).
       asm volatile("" : : "r"(pair) : "memory");  // as in trace_local_batch8
-      unsigned word_shift = 32;
-      asm("" : "+r"(word_shift));
       for (int l = 0; l < 16; ++l) {
         lin[pair[l] >> word_shift] |= static_cast<std::uint32_t>(pair[l]);
       }
